@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.18)
+project(poseinit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(POSEINIT_CORE_ONLY "Build only core and its tests (sanitizer builds)" OFF)
+set(POSEINIT_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
+if(POSEINIT_SANITIZE)
+  add_compile_options(-fsanitize=${POSEINIT_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${POSEINIT_SANITIZE})
+endif()
+add_compile_options(-Wall -Wextra)
+
+# Where ../shared/data is, for tests that use it (they skip when absent).
+set(POSEINIT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder of the shared meshes and silhouette sets")
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(GTest REQUIRED)
+enable_testing()
+include(GoogleTest)
+
+add_subdirectory(core)
+if(NOT POSEINIT_CORE_ONLY)
+  find_package(CLI11 REQUIRED)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+  add_subdirectory(pipeline)
+  add_subdirectory(apps)
+endif()
+add_subdirectory(tests)

@@ -1,0 +1,71 @@
+// Copyright poseinit authors. The poseinit command: a table of subcommands
+// in the manner of COLMAP's exe/colmap.cc.
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.h"
+
+namespace {
+
+struct Command {
+  std::string name;
+  int (*run)(int, char**);
+  std::string summary;
+};
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"align", &poseinit::RunAlign,
+       "align a pattern tree (or the body model) into a data tree; prints the "
+       "certificate JSON"},
+      {"body", &poseinit::RunBody,
+       "write the 7-vertex body model as tree JSON"},
+      {"bench", &poseinit::RunBench,
+       "benchmarks: 'bench align' (the paper's Fig. 3)"},
+  };
+  return commands;
+}
+
+void PrintHelp(std::ostream& out) {
+  out << "poseinit: initial pose for markerless motion capture by homeomorphic "
+         "alignment with cuts\n\nUsage: poseinit COMMAND [OPTIONS]\n\n"
+         "Commands:\n";
+  for (const Command& command : Commands()) {
+    out << "  " << command.name
+        << std::string(10 - std::min<size_t>(9, command.name.size()), ' ')
+        << command.summary << "\n";
+  }
+  out << "  help      this list\n\n'poseinit COMMAND --help' describes one "
+         "command.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "help") == 0 ||
+      std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    PrintHelp(std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string name = argv[1];
+  for (const Command& command : Commands()) {
+    if (command.name != name) continue;
+    std::string program = "poseinit " + name;
+    std::vector<char*> args;
+    args.push_back(program.data());
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    try {
+      return command.run(static_cast<int>(args.size()), args.data());
+    } catch (const std::exception& error) {
+      std::cerr << "poseinit " << name << ": error: " << error.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "poseinit: error: unknown command '" << name
+            << "' (poseinit help lists them)\n";
+  return 2;
+}

@@ -1,0 +1,186 @@
+// Copyright poseinit authors. `poseinit bench`: benchmarks. `bench align`
+// repeats the experiment of the paper's Sect. 5.2 (Fig. 3).
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "poseinit/core/alignment.h"
+#include "poseinit/pipeline/bench_align.h"
+
+namespace poseinit {
+namespace {
+
+struct Benchmark {
+  const char* name;
+  const char* summary;
+};
+
+constexpr Benchmark kBenchmarks[] = {
+    {"align",
+     "alignments per second against data-tree size, four modes (the paper's "
+     "Sect. 5.2 and Fig. 3)"},
+};
+
+void PrintBenchmarks(std::ostream& out) {
+  out << "Usage: poseinit bench BENCHMARK [OPTIONS]\n\nBenchmarks:\n";
+  for (const Benchmark& benchmark : kBenchmarks) {
+    out << "  " << benchmark.name
+        << std::string(10 - std::min<size_t>(9, std::string(benchmark.name).size()),
+                       ' ')
+        << benchmark.summary << "\n";
+  }
+  out << "\n'poseinit bench BENCHMARK --help' describes one benchmark.\n";
+}
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+int RunBench(int argc, char** argv) {
+  CLI::App app{"Benchmarks of poseinit.", "poseinit bench"};
+  app.footer("Without a benchmark name, lists the benchmarks.");
+
+  BenchAlignOptions options;
+  std::vector<std::string> mode_names;
+  std::string cost_name = ToString(options.cost);
+  std::string pairs_path;
+  std::string write_pairs_path;
+  std::string out_dir = "out/bench";
+  std::string csv_path;
+  std::string png_path;
+  bool json = false;
+
+  CLI::App* align = app.add_subcommand(
+      "align",
+      "Alignments per second of Aligner::Align (with certificate, single "
+      "thread) against the data-tree size n, for each alignment mode: "
+      "--patterns random 7-vertex patterns with one degree-4 vertex, times "
+      "--trees random data trees per size (n = 7..20 with degree <= 4 and a "
+      "degree-4 vertex, and n = 25 with degree <= 6 and a degree-6 vertex; "
+      "weights uniform in [0.1, 1]). Rooted sides: patterns are rooted at "
+      "their degree-4 vertex, data trees at their lowest-id vertex of degree "
+      ">= 4. Prints a table (or --json), writes a CSV and the plot of the "
+      "paper's Fig. 3.");
+  align->add_option("--seed", options.seed, "seed of the random trees")
+      ->capture_default_str();
+  align->add_option("--patterns", options.num_patterns, "number of patterns")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  align->add_option("--trees", options.num_trees,
+                    "data trees per pattern and size")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  align->add_option("--repeat", options.repeat,
+                    "calls timed per pair; the pair's time is their median")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  align->add_option("--modes", mode_names,
+                    "comma-separated modes (default: all four): rooted, "
+                    "rooted-unrooted, unrooted-rooted, unrooted")
+      ->delimiter(',')
+      ->check([](const std::string& name) {
+        AlignmentMode mode;
+        return ParseAlignmentMode(name, &mode)
+                   ? std::string()
+                   : "unknown mode '" + name +
+                         "' (rooted, rooted-unrooted, unrooted-rooted, "
+                         "unrooted)";
+      });
+  align->add_option("--cost", cost_name, "edge cost")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"abs", "squared"}));
+  align->add_option("--pairs", pairs_path,
+                    "time the pairs of this JSON Lines file instead, one "
+                    "{\"pattern\": TREE, \"data\": TREE} per line, grouped by "
+                    "data-tree size (--seed, --patterns, --trees then do not "
+                    "apply)");
+  align->add_option("--write-pairs", write_pairs_path,
+                    "also write the pairs timed to this JSON Lines file (the "
+                    "--pairs format), so that other implementations can be "
+                    "timed on the same input");
+  align->add_flag("--json", json,
+                  "print the results as one JSON object instead of the table");
+  align->add_option("--out", out_dir, "folder of the CSV and the plot")
+      ->capture_default_str();
+  align->add_option("--csv", csv_path,
+                    "CSV of the results (default: OUT/bench_align.csv)");
+  align->add_option("--plot", png_path,
+                    "PNG of the plot (default: OUT/bench_align.png)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  if (!align->parsed()) {
+    PrintBenchmarks(std::cout);
+    return 2;
+  }
+
+  if (!mode_names.empty()) {
+    options.modes.clear();
+    for (const std::string& name : mode_names) {
+      AlignmentMode mode;
+      ParseAlignmentMode(name, &mode);  // checked by CLI11 above
+      options.modes.push_back(mode);
+    }
+  }
+  ParseCostFunction(cost_name, &options.cost);
+  std::string why;
+  if (!options.Check(&why)) {
+    std::cerr << "poseinit bench align: " << why << "\n";
+    return 2;
+  }
+  const std::filesystem::path out(out_dir);
+  if (csv_path.empty()) csv_path = (out / "bench_align.csv").string();
+  if (png_path.empty()) png_path = (out / "bench_align.png").string();
+
+  const auto start = std::chrono::steady_clock::now();
+  BenchPairs pairs;
+  if (!pairs_path.empty()) {
+    pairs = ReadBenchPairs(pairs_path);
+    std::cerr << "bench align: read " << pairs.pairs.size() << " pairs ("
+              << pairs.patterns.size() << " distinct patterns) from "
+              << pairs_path << "\n";
+  } else {
+    pairs = GenerateBenchPairs(options);
+    std::cerr << "bench align: generated " << pairs.patterns.size()
+              << " patterns x " << options.num_trees << " data trees x "
+              << options.sizes.size() << " sizes = " << pairs.pairs.size()
+              << " pairs (seed " << options.seed << ")\n";
+  }
+  if (!write_pairs_path.empty()) {
+    WriteBenchPairs(pairs, write_pairs_path);
+    std::cerr << "bench align: wrote " << write_pairs_path << "\n";
+  }
+
+  const BenchAlignResult result = RunBenchAlign(
+      pairs, options, [&start](const BenchAlignProgress& progress) {
+        std::cerr << "bench align: [" << progress.mode_index + 1 << "/"
+                  << progress.num_modes << "] " << ToString(progress.mode)
+                  << ": " << progress.num_calls << " timed calls (t = "
+                  << static_cast<int>(Seconds(start)) << " s)\n";
+      });
+
+  WriteBenchTextFile(csv_path, BenchAlignCsv(result));
+  WriteBenchAlignPlot(result, png_path);
+  std::cerr << "bench align: done in " << static_cast<int>(Seconds(start) + 0.5)
+            << " s; wrote " << csv_path << " and " << png_path << "\n";
+  if (json) {
+    std::cout << BenchAlignJson(result) << "\n";
+  } else {
+    std::cout << BenchAlignTable(result);
+  }
+  return 0;
+}
+
+}  // namespace poseinit

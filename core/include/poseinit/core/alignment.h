@@ -1,0 +1,129 @@
+// Copyright poseinit authors. The homeomorphic alignment with cuts
+// (Raynal, Biri, Couprie), computed exactly as shared/docs/alignment-spec.md
+// defines it.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "poseinit/core/weighted_tree.h"
+
+namespace poseinit {
+
+/// Which trees are rooted (pattern first, data second); see the spec.
+enum class AlignmentMode { kRooted, kRootedUnrooted, kUnrootedRooted, kUnrooted };
+
+/// The edge cost g(a, b).
+enum class CostFunction {
+  kAbs,      ///< |a - b| (a metric; the default)
+  kSquared,  ///< (a - b)^2
+};
+
+/// "rooted", "rooted-unrooted", "unrooted-rooted", "unrooted".
+std::string ToString(AlignmentMode mode);
+/// "abs", "squared".
+std::string ToString(CostFunction cost);
+/// Parses the names above; false (and `*mode` untouched) when unknown.
+bool ParseAlignmentMode(const std::string& name, AlignmentMode* mode);
+bool ParseCostFunction(const std::string& name, CostFunction* cost);
+/// All four modes, in the order of the spec's table.
+const std::vector<AlignmentMode>& AllAlignmentModes();
+/// True when the mode roots the pattern (resp. the data) at its own root.
+bool PatternIsRooted(AlignmentMode mode);
+bool DataIsRooted(AlignmentMode mode);
+
+/// g(a, b) for the cost function.
+inline double EdgeCost(CostFunction cost, double a, double b) {
+  const double d = a - b;
+  return cost == CostFunction::kAbs ? (d < 0 ? -d : d) : d * d;
+}
+
+/// An undirected edge named by its two vertex ids.
+using EdgeIds = std::array<int, 2>;
+
+/// One edge of the pattern kernel P' matched to one edge of S'.
+struct AlignmentMatch {
+  /// The original pattern edges merged into the kernel edge, top to bottom.
+  std::vector<EdgeIds> pattern_edges;
+  /// The original data edges merged into its image, top to bottom.
+  std::vector<EdgeIds> data_edges;
+  /// g(sum of pattern weights, sum of data weights).
+  double cost = 0.0;
+};
+
+/// An alignment with its certificate (the spec's JSON, as a struct).
+struct Alignment {
+  AlignmentMode mode = AlignmentMode::kRootedUnrooted;
+  CostFunction cost = CostFunction::kAbs;
+  /// The alignment's cost: eta_cut(P, D) when produced by Aligner.
+  double distance = 0.0;
+  /// Roots (vertex ids) of the rooted alignment that gave `distance`.
+  int pattern_root = 0;
+  int data_root = 0;
+  /// The vertex set (ids) of the cut S, ascending.
+  std::vector<int> kept_data_vertices;
+  /// XP and XS.
+  std::vector<EdgeIds> deleted_pattern_edges;
+  std::vector<EdgeIds> deleted_data_edges;
+  /// One entry per edge of P'.
+  std::vector<AlignmentMatch> matches;
+  /// Pattern vertex id -> data vertex id, for the pattern vertices that
+  /// belong to a vertex of P' (merged-away vertices have no entry).
+  std::map<int, int> vertex_map;
+};
+
+/// Options of the alignment.
+struct AlignmentOptions {
+  /// Which trees are rooted.
+  AlignmentMode mode = AlignmentMode::kRootedUnrooted;
+  /// The edge cost.
+  CostFunction cost = CostFunction::kAbs;
+  /// Upper bound on the pattern-side work (blob shapes and their subsets);
+  /// patterns beyond it are refused rather than run for hours. The 7-vertex
+  /// body model needs a few hundred.
+  int max_pattern_states = 1 << 20;
+
+  bool Check(std::string* why = nullptr) const;
+};
+
+/// Computes eta_cut(pattern, data) and an optimal alignment by dynamic
+/// programming. The pattern side is prepared once in the constructor and
+/// reused for every data tree, so keep one Aligner per pattern; it also
+/// keeps its work space between calls (not thread-safe: one per thread).
+///
+/// Throws std::invalid_argument when a tree is not a tree, when a rooted
+/// side has no root, or when the pattern exceeds max_pattern_states.
+class Aligner {
+ public:
+  Aligner(const WeightedTree& pattern, const AlignmentOptions& options);
+  ~Aligner();
+  Aligner(Aligner&&) noexcept;
+  Aligner& operator=(Aligner&&) noexcept;
+
+  /// The optimal alignment of the pattern into `data`, with certificate.
+  /// `data_source` names the data tree in error messages.
+  Alignment Align(const WeightedTree& data,
+                  const std::string& data_source = "data tree");
+  /// Only eta_cut(pattern, data), without the certificate.
+  double Distance(const WeightedTree& data,
+                  const std::string& data_source = "data tree");
+
+  const AlignmentOptions& Options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One-shot convenience: Aligner(pattern, options).Align(data).
+Alignment AlignTrees(const WeightedTree& pattern, const WeightedTree& data,
+                     const AlignmentOptions& options);
+
+/// Sum of g(w, 0) over the pattern's edges: the cost of deleting all of it,
+/// an upper bound of eta_cut.
+double TotalDeletionCost(const WeightedTree& pattern, CostFunction cost);
+
+}  // namespace poseinit

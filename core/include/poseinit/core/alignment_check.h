@@ -1,0 +1,28 @@
+// Copyright poseinit authors. An independent checker of alignment
+// certificates (the last paragraph of shared/docs/alignment-spec.md).
+#pragma once
+
+#include <string>
+
+#include "poseinit/core/alignment.h"
+#include "poseinit/core/weighted_tree.h"
+
+namespace poseinit {
+
+/// Recomputes the certificate's kernels and cost from the two trees alone
+/// and accepts it when it is a valid alignment whose cost equals
+/// `alignment.distance` to within 1e-9 * max(1, distance, total pattern
+/// deletion cost). Checks: S is connected and holds data_root; every listed
+/// edge exists and each deleted data edge lies inside S; the rooted kernels
+/// computed from XP at pattern_root and from XS at data_root are exactly the
+/// edge groups of `matches`; `vertex_map` is a bijection between kernel
+/// vertices sending pattern_root to data_root and the ends of every matched
+/// pattern edge to the ends of its data edge; in the rooted modes, the roots
+/// are the trees' own. Does not check optimality.
+///
+/// Returns false with the first failure in `*why` (if not null); never
+/// throws for a bad certificate (trees that are not trees do throw).
+bool CheckAlignment(const WeightedTree& pattern, const WeightedTree& data,
+                    const Alignment& alignment, std::string* why = nullptr);
+
+}  // namespace poseinit

@@ -1,0 +1,363 @@
+// Copyright poseinit authors.
+#include "poseinit/core/json_io.h"
+
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace poseinit {
+namespace {
+
+using Json = nlohmann::json;
+// Written documents keep their keys in the order of the spec.
+using OrderedJson = nlohmann::ordered_json;
+
+constexpr int kSchemaVersion = 1;
+
+/// Parses JSON text and reads its fields, naming `source` and the field in
+/// every error.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& problem) const {
+    throw std::invalid_argument(source_ + ": " + problem);
+  }
+
+  /// The document, which must be a JSON object.
+  Json Parse(const std::string& text) const {
+    Json document;
+    try {
+      document = Json::parse(text);
+    } catch (const Json::exception& e) {
+      // Drop nlohmann's "[json.exception.parse_error.101] " tag; keep the
+      // position ("at line 3, column 7") and the explanation.
+      std::string what = e.what();
+      const size_t tag_end = what.find("] ");
+      if (!what.empty() && what[0] == '[' && tag_end != std::string::npos) {
+        what = what.substr(tag_end + 2);
+      }
+      Fail("malformed JSON: " + what);
+    }
+    if (!document.is_object()) {
+      Fail("the document is not a JSON object but " +
+           std::string(document.type_name()));
+    }
+    return document;
+  }
+
+  /// Accepts a missing schema_version; a present one must be 1.
+  void CheckSchemaVersion(const Json& document) const {
+    const auto it = document.find("schema_version");
+    if (it == document.end()) return;
+    if (!it->is_number_integer() || it->get<int64_t>() != kSchemaVersion) {
+      Fail("schema_version " + Show(*it) + " is not supported (expected " +
+           std::to_string(kSchemaVersion) + ")");
+    }
+  }
+
+  /// The member `key` of `object` (whose name is `path`); throws when it is
+  /// absent.
+  const Json& Member(const Json& object, const std::string& key,
+                     const std::string& path) const {
+    const auto it = object.find(key);
+    if (it == object.end()) {
+      Fail(path.empty() ? "missing \"" + key + "\""
+                        : path + " has no \"" + key + "\"");
+    }
+    return *it;
+  }
+
+  const Json& Object(const Json& value, const std::string& path) const {
+    if (!value.is_object()) Fail(path + " is not an object: " + Show(value));
+    return value;
+  }
+
+  const Json& Array(const Json& value, const std::string& path) const {
+    if (!value.is_array()) Fail(path + " is not an array: " + Show(value));
+    return value;
+  }
+
+  int Int(const Json& value, const std::string& path) const {
+    if (!value.is_number_integer()) {
+      Fail(path + " is not an integer: " + Show(value));
+    }
+    const bool fits =
+        value.is_number_unsigned()
+            ? value.get<uint64_t>() <=
+                  static_cast<uint64_t>(std::numeric_limits<int>::max())
+            : value.get<int64_t>() >= std::numeric_limits<int>::min() &&
+                  value.get<int64_t>() <= std::numeric_limits<int>::max();
+    if (!fits) Fail(path + " " + Show(value) + " is out of the range of int");
+    return value.is_number_unsigned() ? static_cast<int>(value.get<uint64_t>())
+                                      : static_cast<int>(value.get<int64_t>());
+  }
+
+  /// A finite number.
+  double Number(const Json& value, const std::string& path) const {
+    if (!value.is_number()) Fail(path + " is not a number: " + Show(value));
+    const double number = value.get<double>();
+    if (!std::isfinite(number)) Fail(path + " is not finite: " + Show(value));
+    return number;
+  }
+
+  std::string String(const Json& value, const std::string& path) const {
+    if (!value.is_string()) Fail(path + " is not a string: " + Show(value));
+    return value.get<std::string>();
+  }
+
+  /// [u, v], two vertex ids.
+  EdgeIds Pair(const Json& value, const std::string& path) const {
+    if (!value.is_array() || value.size() != 2) {
+      Fail(path + " is not a pair of vertex ids: " + Show(value));
+    }
+    return {Int(value[0], path + "[0]"), Int(value[1], path + "[1]")};
+  }
+
+  std::vector<EdgeIds> Pairs(const Json& value, const std::string& path) const {
+    std::vector<EdgeIds> pairs;
+    for (size_t i = 0; i < Array(value, path).size(); ++i) {
+      pairs.push_back(Pair(value[i], path + "[" + std::to_string(i) + "]"));
+    }
+    return pairs;
+  }
+
+  /// A value, short enough for a message.
+  static std::string Show(const Json& value) {
+    std::string text = value.dump(-1, ' ', false, Json::error_handler_t::replace);
+    constexpr size_t kMaxLength = 40;
+    if (text.size() > kMaxLength) text = text.substr(0, kMaxLength) + "...";
+    return text;
+  }
+
+ private:
+  std::string source_;
+};
+
+/// An optional member; null counts as absent.
+const Json* Optional(const Json& object, const std::string& key) {
+  const auto it = object.find(key);
+  return it == object.end() || it->is_null() ? nullptr : &*it;
+}
+
+std::string Index(const std::string& array, size_t i) {
+  return array + "[" + std::to_string(i) + "]";
+}
+
+OrderedJson PairsToJson(const std::vector<EdgeIds>& pairs) {
+  OrderedJson array = OrderedJson::array();
+  for (const EdgeIds& pair : pairs) array.push_back({pair[0], pair[1]});
+  return array;
+}
+
+std::string Dump(const OrderedJson& document, int indent) {
+  return document.dump(indent < 0 ? -1 : indent, ' ', false,
+                       OrderedJson::error_handler_t::replace);
+}
+
+}  // namespace
+
+WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
+  const Reader reader(source);
+  const Json document = reader.Parse(text);
+  reader.CheckSchemaVersion(document);
+  WeightedTree tree;
+
+  const Json& vertices = reader.Array(reader.Member(document, "vertices", ""),
+                                      "\"vertices\"");
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const std::string path = Index("vertices", i);
+    const Json& vertex = reader.Object(vertices[i], path);
+    const int id = reader.Int(reader.Member(vertex, "id", path), path + ".id");
+    std::string label;
+    if (const Json* value = Optional(vertex, "label")) {
+      label = reader.String(*value, path + ".label");
+    }
+    std::optional<std::array<double, 3>> position;
+    if (const Json* value = Optional(vertex, "position")) {
+      if (!value->is_array() || value->size() != 3) {
+        reader.Fail(path + ".position is not an array of 3 numbers: " +
+                    Reader::Show(*value));
+      }
+      position.emplace();
+      for (size_t k = 0; k < 3; ++k) {
+        (*position)[k] = reader.Number((*value)[k], Index(path + ".position", k));
+      }
+    }
+    tree.AddVertex(id, std::move(label), position);
+  }
+
+  const Json& edges =
+      reader.Array(reader.Member(document, "edges", ""), "\"edges\"");
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const std::string path = Index("edges", i);
+    const Json& edge = reader.Object(edges[i], path);
+    const int u = reader.Int(reader.Member(edge, "u", path), path + ".u");
+    const int v = reader.Int(reader.Member(edge, "v", path), path + ".v");
+    const std::string name = path + " (" + std::to_string(u) + ", " +
+                             std::to_string(v) + ")";
+    const double weight =
+        reader.Number(reader.Member(edge, "weight", name), name + " weight");
+    tree.AddEdge(u, v, weight);
+  }
+
+  if (const Json* root = Optional(document, "root")) {
+    tree.SetRoot(reader.Int(*root, "root"));
+  }
+  tree.Validate(source);
+  return tree;
+}
+
+WeightedTree ReadTreeJson(const std::string& path) {
+  return ParseTreeJson(ReadTextFile(path), path);
+}
+
+std::string TreeToJson(const WeightedTree& tree, int indent) {
+  OrderedJson document;
+  document["schema_version"] = kSchemaVersion;
+  if (tree.Root()) document["root"] = *tree.Root();
+  OrderedJson vertices = OrderedJson::array();
+  for (const TreeVertex& vertex : tree.Vertices()) {
+    OrderedJson entry;
+    entry["id"] = vertex.id;
+    if (!vertex.label.empty()) entry["label"] = vertex.label;
+    if (vertex.position) entry["position"] = *vertex.position;
+    vertices.push_back(std::move(entry));
+  }
+  document["vertices"] = std::move(vertices);
+  OrderedJson edges = OrderedJson::array();
+  for (const TreeEdge& edge : tree.Edges()) {
+    edges.push_back({{"u", edge.u}, {"v", edge.v}, {"weight", edge.weight}});
+  }
+  document["edges"] = std::move(edges);
+  return Dump(document, indent);
+}
+
+std::string AlignmentToJson(const Alignment& alignment, int indent) {
+  OrderedJson document;
+  document["schema_version"] = kSchemaVersion;
+  document["mode"] = ToString(alignment.mode);
+  document["cost"] = ToString(alignment.cost);
+  document["distance"] = alignment.distance;
+  document["pattern_root"] = alignment.pattern_root;
+  document["data_root"] = alignment.data_root;
+  document["kept_data_vertices"] = alignment.kept_data_vertices;
+  document["deleted_pattern_edges"] = PairsToJson(alignment.deleted_pattern_edges);
+  document["deleted_data_edges"] = PairsToJson(alignment.deleted_data_edges);
+  OrderedJson matches = OrderedJson::array();
+  for (const AlignmentMatch& match : alignment.matches) {
+    OrderedJson entry;
+    entry["pattern_edges"] = PairsToJson(match.pattern_edges);
+    entry["data_edges"] = PairsToJson(match.data_edges);
+    entry["cost"] = match.cost;
+    matches.push_back(std::move(entry));
+  }
+  document["matches"] = std::move(matches);
+  OrderedJson vertex_map = OrderedJson::object();
+  for (const auto& [pattern_vertex, data_vertex] : alignment.vertex_map) {
+    vertex_map[std::to_string(pattern_vertex)] = data_vertex;
+  }
+  document["vertex_map"] = std::move(vertex_map);
+  return Dump(document, indent);
+}
+
+Alignment ParseAlignmentJson(const std::string& text, const std::string& source) {
+  const Reader reader(source);
+  const Json document = reader.Parse(text);
+  reader.CheckSchemaVersion(document);
+  auto member = [&](const std::string& key) -> const Json& {
+    return reader.Member(document, key, "");
+  };
+  Alignment alignment;
+
+  const std::string mode = reader.String(member("mode"), "mode");
+  if (!ParseAlignmentMode(mode, &alignment.mode)) {
+    std::string known;
+    for (const AlignmentMode m : AllAlignmentModes()) {
+      known += (known.empty() ? "" : ", ") + ToString(m);
+    }
+    reader.Fail("mode \"" + mode + "\" is not one of " + known);
+  }
+  const std::string cost = reader.String(member("cost"), "cost");
+  if (!ParseCostFunction(cost, &alignment.cost)) {
+    reader.Fail("cost \"" + cost + "\" is not one of " +
+                ToString(CostFunction::kAbs) + ", " +
+                ToString(CostFunction::kSquared));
+  }
+  alignment.distance = reader.Number(member("distance"), "distance");
+  alignment.pattern_root = reader.Int(member("pattern_root"), "pattern_root");
+  alignment.data_root = reader.Int(member("data_root"), "data_root");
+
+  const Json& kept = reader.Array(member("kept_data_vertices"), "kept_data_vertices");
+  for (size_t i = 0; i < kept.size(); ++i) {
+    alignment.kept_data_vertices.push_back(
+        reader.Int(kept[i], Index("kept_data_vertices", i)));
+  }
+  alignment.deleted_pattern_edges =
+      reader.Pairs(member("deleted_pattern_edges"), "deleted_pattern_edges");
+  alignment.deleted_data_edges =
+      reader.Pairs(member("deleted_data_edges"), "deleted_data_edges");
+
+  const Json& matches = reader.Array(member("matches"), "matches");
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const std::string path = Index("matches", i);
+    const Json& entry = reader.Object(matches[i], path);
+    AlignmentMatch match;
+    match.pattern_edges = reader.Pairs(reader.Member(entry, "pattern_edges", path),
+                                       path + ".pattern_edges");
+    match.data_edges = reader.Pairs(reader.Member(entry, "data_edges", path),
+                                    path + ".data_edges");
+    match.cost = reader.Number(reader.Member(entry, "cost", path), path + ".cost");
+    alignment.matches.push_back(std::move(match));
+  }
+
+  const Json& vertex_map = reader.Object(member("vertex_map"), "vertex_map");
+  for (const auto& [key, value] : vertex_map.items()) {
+    const std::string path = "vertex_map[\"" + key + "\"]";
+    int pattern_vertex = 0;
+    const char* end = key.data() + key.size();
+    const auto [stop, error] = std::from_chars(key.data(), end, pattern_vertex);
+    if (key.empty() || error != std::errc() || stop != end) {
+      reader.Fail("vertex_map key \"" + key + "\" is not an integer vertex id");
+    }
+    const int data_vertex = reader.Int(value, path);
+    if (!alignment.vertex_map.emplace(pattern_vertex, data_vertex).second) {
+      reader.Fail("vertex_map key \"" + key + "\" repeats pattern vertex " +
+                  std::to_string(pattern_vertex));
+    }
+  }
+  return alignment;
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw std::invalid_argument(path + ": cannot open: it is a directory");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::invalid_argument(path + ": cannot open: " + std::strerror(errno));
+  }
+  std::string text((std::istreambuf_iterator<char>(in)),
+                   std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    throw std::invalid_argument(path + ": cannot read: " + std::strerror(errno));
+  }
+  return text;
+}
+
+}  // namespace poseinit

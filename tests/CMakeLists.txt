@@ -1,0 +1,22 @@
+add_executable(core_tests
+  core/alignment_cases_test.cc
+  core/alignment_check_test.cc
+  core/alignment_exhaustive_test.cc
+  core/body_model_test.cc
+  core/json_io_test.cc
+  core/reference_alignment.cc
+  core/test_trees.cc
+  core/weighted_tree_test.cc
+)
+target_link_libraries(core_tests PRIVATE poseinit::core GTest::gtest GTest::gtest_main)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
+if(NOT POSEINIT_CORE_ONLY)
+  add_executable(cli_tests e2e/cli_test.cc)
+  target_link_libraries(cli_tests PRIVATE poseinit::core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(cli_tests poseinit)
+  gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+endif()
