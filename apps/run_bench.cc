@@ -1,12 +1,11 @@
 // Copyright poseinit authors. `poseinit bench`: benchmarks. `bench align`
 // repeats the experiment of the paper's Sect. 5.2 (Fig. 3).
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "poseinit/core/alignment.h"
@@ -30,8 +29,9 @@ void PrintBenchmarks(std::ostream& out) {
   out << "Usage: poseinit bench BENCHMARK [OPTIONS]\n\nBenchmarks:\n";
   for (const Benchmark& benchmark : kBenchmarks) {
     out << "  " << benchmark.name
-        << std::string(10 - std::min<size_t>(9, std::string(benchmark.name).size()),
-                       ' ')
+        << std::string(
+               10 - std::min<size_t>(9, std::string(benchmark.name).size()),
+               ' ')
         << benchmark.summary << "\n";
   }
   out << "\n'poseinit bench BENCHMARK --help' describes one benchmark.\n";
@@ -73,18 +73,21 @@ int RunBench(int argc, char** argv) {
       ->capture_default_str();
   align->add_option("--patterns", options.num_patterns, "number of patterns")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  align->add_option("--trees", options.num_trees,
-                    "data trees per pattern and size")
+      ->check(CLI::Range(1, 1000000));
+  align
+      ->add_option("--trees", options.num_trees,
+                   "data trees per pattern and size")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  align->add_option("--repeat", options.repeat,
-                    "calls timed per pair; the pair's time is their median")
+      ->check(CLI::Range(1, 1000000));
+  align
+      ->add_option("--repeat", options.repeat,
+                   "calls timed per pair; the pair's time is their median")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  align->add_option("--modes", mode_names,
-                    "comma-separated modes (default: all four): rooted, "
-                    "rooted-unrooted, unrooted-rooted, unrooted")
+      ->check(CLI::Range(1, 1000000));
+  align
+      ->add_option("--modes", mode_names,
+                   "comma-separated modes (default: all four): rooted, "
+                   "rooted-unrooted, unrooted-rooted, unrooted")
       ->delimiter(',')
       ->check([](const std::string& name) {
         AlignmentMode mode;
@@ -115,6 +118,18 @@ int RunBench(int argc, char** argv) {
   align->add_option("--plot", png_path,
                     "PNG of the plot (default: OUT/bench_align.png)");
 
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string name = argv[1];
+    bool known = false;
+    for (const Benchmark& benchmark : kBenchmarks) {
+      known = known || name == benchmark.name;
+    }
+    if (!known) {
+      std::cerr << "poseinit bench: unknown benchmark '" << name << "'\n\n";
+      PrintBenchmarks(std::cerr);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -167,8 +182,9 @@ int RunBench(int argc, char** argv) {
       pairs, options, [&start](const BenchAlignProgress& progress) {
         std::cerr << "bench align: [" << progress.mode_index + 1 << "/"
                   << progress.num_modes << "] " << ToString(progress.mode)
-                  << ": " << progress.num_calls << " timed calls (t = "
-                  << static_cast<int>(Seconds(start)) << " s)\n";
+                  << ": " << progress.num_calls
+                  << " timed calls (t = " << static_cast<int>(Seconds(start))
+                  << " s)\n";
       });
 
   WriteBenchTextFile(csv_path, BenchAlignCsv(result));

@@ -12,6 +12,11 @@ target_link_libraries(core_tests PRIVATE poseinit::core GTest::gtest GTest::gtes
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
 if(NOT POSEINIT_CORE_ONLY)
+  add_executable(pipeline_tests pipeline/bench_align_test.cc)
+  target_link_libraries(pipeline_tests PRIVATE poseinit::pipeline poseinit::core
+    nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(pipeline_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(cli_tests e2e/cli_test.cc)
   target_link_libraries(cli_tests PRIVATE poseinit::core GTest::gtest GTest::gtest_main)
   target_compile_definitions(cli_tests PRIVATE

@@ -111,7 +111,8 @@ Kernel ComputeKernel(const WeightedTree& tree,
   std::iota(parent.begin(), parent.end(), 0);
   for (int v = 0; v < n; ++v) {
     for (const TreeNeighbor& next : adjacency[v]) {
-      if (deleted[next.edge]) parent[Find(parent, v)] = Find(parent, next.vertex);
+      if (deleted[next.edge])
+        parent[Find(parent, v)] = Find(parent, next.vertex);
     }
   }
   kernel.blob.assign(n, -1);
@@ -197,8 +198,8 @@ struct Side {
 
 /// The kernel edge whose original edges are exactly `edges`, or -1 with the
 /// reason in `*why`.
-int GroupKernelEdge(const Side& side, int match, const std::vector<EdgeIds>& edges,
-                    std::string* why) {
+int GroupKernelEdge(const Side& side, int match,
+                    const std::vector<EdgeIds>& edges, std::string* why) {
   const std::string where = " of match " + Str(match);
   const std::string side_name = side.name;
   if (edges.empty()) {
@@ -236,21 +237,367 @@ int GroupKernelEdge(const Side& side, int match, const std::vector<EdgeIds>& edg
       *why = "match " + Str(match) + " groups " + side_name + " edges " +
              EdgeName(edges[0]) + " and " + EdgeName(edges[i]) +
              ", which lie on different edges of the " + side_name +
-             " kernel (" + KernelEdgeName(side.index, side.kernel, kernel_edge) +
-             " and " + KernelEdgeName(side.index, side.kernel, k) + ")";
+             " kernel (" +
+             KernelEdgeName(side.index, side.kernel, kernel_edge) + " and " +
+             KernelEdgeName(side.index, side.kernel, k) + ")";
       return -1;
     }
   }
   if (seen.size() != side.kernel.edges[kernel_edge].edges.size()) {
-    *why = "match " + Str(match) + " lists " + Str(static_cast<int>(seen.size())) +
-           " of the " + side_name + " edges of kernel edge " +
-           KernelEdgeName(side.index, side.kernel, kernel_edge) +
-           ", which has " +
-           Str(static_cast<int>(side.kernel.edges[kernel_edge].edges.size()));
+    *why =
+        "match " + Str(match) + " lists " + Str(static_cast<int>(seen.size())) +
+        " of the " + side_name + " edges of kernel edge " +
+        KernelEdgeName(side.index, side.kernel, kernel_edge) + ", which has " +
+        Str(static_cast<int>(side.kernel.edges[kernel_edge].edges.size()));
     return -1;
   }
   return kernel_edge;
 }
+
+/// The checks of one certificate, in the order of the spec's last
+/// paragraph; each stage returns false with the reason in reason().
+class CertificateCheck {
+ public:
+  CertificateCheck(const WeightedTree& pattern, const WeightedTree& data,
+                   const Alignment& alignment)
+      : pattern_(pattern),
+        data_(data),
+        a_(alignment),
+        p_(pattern),
+        d_(data),
+        p_adjacency_(pattern.Adjacency()),
+        d_adjacency_(data.Adjacency()),
+        all_pattern_(pattern.NumVertices(), true) {}
+
+  bool Run() {
+    return CheckModeAndRoots() && CheckKeptSet() &&
+           ReadDeletedEdges("pattern", p_, a_.deleted_pattern_edges,
+                            all_pattern_, &p_deleted_) &&
+           ReadDeletedEdges("data", d_, a_.deleted_data_edges, in_s_,
+                            &d_deleted_) &&
+           CheckMatches() && CheckVertexMap() && CheckCosts();
+  }
+
+  const std::string& reason() const { return reason_; }
+
+ private:
+  bool Fail(const std::string& reason) {
+    reason_ = reason;
+    return false;
+  }
+
+  bool CheckModeAndRoots() {
+    const std::vector<AlignmentMode>& modes = AllAlignmentModes();
+    if (std::find(modes.begin(), modes.end(), a_.mode) == modes.end()) {
+      return Fail("unknown alignment mode " + Str(static_cast<int>(a_.mode)));
+    }
+    if (a_.cost != CostFunction::kAbs && a_.cost != CostFunction::kSquared) {
+      return Fail("unknown cost function " + Str(static_cast<int>(a_.cost)));
+    }
+    pattern_root_ = p_.Vertex(a_.pattern_root);
+    if (pattern_root_ < 0) {
+      return Fail("pattern_root " + Str(a_.pattern_root) +
+                  " is not a pattern vertex");
+    }
+    data_root_ = d_.Vertex(a_.data_root);
+    if (data_root_ < 0) {
+      return Fail("data_root " + Str(a_.data_root) + " is not a data vertex");
+    }
+    return (!PatternIsRooted(a_.mode) ||
+            CheckOwnRoot("pattern", pattern_, a_.pattern_root)) &&
+           (!DataIsRooted(a_.mode) ||
+            CheckOwnRoot("data", data_, a_.data_root));
+  }
+
+  /// In a mode that roots this side, the reported root is the tree's own.
+  bool CheckOwnRoot(const std::string& side, const WeightedTree& tree,
+                    int root) {
+    const std::string mode = ToString(a_.mode);
+    if (!tree.Root()) {
+      return Fail("mode " + mode + " roots the " + side + ", but the " + side +
+                  " tree has no root");
+    }
+    if (*tree.Root() != root) {
+      return Fail(side + "_root " + Str(root) + " is not the " + side +
+                  " tree's root " + Str(*tree.Root()) + " (mode " + mode + ")");
+    }
+    return true;
+  }
+
+  /// The cut S: existing, distinct vertices, holding data_root, connected.
+  bool CheckKeptSet() {
+    in_s_.assign(data_.NumVertices(), false);
+    for (const int id : a_.kept_data_vertices) {
+      const int v = d_.Vertex(id);
+      if (v < 0) {
+        return Fail("kept data vertex " + Str(id) + " is not a data vertex");
+      }
+      if (in_s_[v]) {
+        return Fail("kept data vertex " + Str(id) + " is listed twice");
+      }
+      in_s_[v] = true;
+    }
+    if (!in_s_[data_root_]) {
+      return Fail("kept_data_vertices does not hold data_root " +
+                  Str(a_.data_root));
+    }
+    std::vector<bool> reached(data_.NumVertices(), false);
+    std::vector<int> stack = {data_root_};
+    reached[data_root_] = true;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      for (const TreeNeighbor& next : d_adjacency_[v]) {
+        if (in_s_[next.vertex] && !reached[next.vertex]) {
+          reached[next.vertex] = true;
+          stack.push_back(next.vertex);
+        }
+      }
+    }
+    for (const int id : a_.kept_data_vertices) {
+      if (!reached[d_.Vertex(id)]) {
+        return Fail("the kept set is not connected: kept data vertex " +
+                    Str(id) + " is not connected to data_root " +
+                    Str(a_.data_root) + " within it");
+      }
+    }
+    return true;
+  }
+
+  /// XP or XS: existing, distinct edges with both ends inside the subtree.
+  bool ReadDeletedEdges(const std::string& side, const TreeIndex& index,
+                        const std::vector<EdgeIds>& edges,
+                        const std::vector<bool>& inside,
+                        std::vector<bool>* deleted) {
+    deleted->assign(index.Tree().NumEdges(), false);
+    for (const EdgeIds& ids : edges) {
+      const std::string name = "deleted " + side + " edge " + EdgeName(ids);
+      const int e = index.Edge(ids);
+      if (e < 0) return Fail(name + " is not an edge of the " + side + " tree");
+      if (!inside[index.Vertex(ids[0])] || !inside[index.Vertex(ids[1])]) {
+        return Fail(name + " is not inside the kept set");
+      }
+      if ((*deleted)[e]) return Fail(name + " is listed twice");
+      (*deleted)[e] = true;
+    }
+    return true;
+  }
+
+  /// Computes the two kernels; the matches must pair their edges one to one.
+  bool CheckMatches() {
+    pk_ = ComputeKernel(pattern_, p_adjacency_, all_pattern_, p_deleted_,
+                        pattern_root_);
+    dk_ = ComputeKernel(data_, d_adjacency_, in_s_, d_deleted_, data_root_);
+    const Side p_side{"pattern", p_, pk_, all_pattern_, p_deleted_};
+    const Side d_side{"data", d_, dk_, in_s_, d_deleted_};
+    std::vector<int> p_match(pk_.edges.size(), -1);
+    std::vector<int> d_match(dk_.edges.size(), -1);
+    std::string reason;
+    for (size_t i = 0; i < a_.matches.size(); ++i) {
+      const int m = static_cast<int>(i);
+      const int pe =
+          GroupKernelEdge(p_side, m, a_.matches[i].pattern_edges, &reason);
+      if (pe < 0) return Fail(reason);
+      const int de =
+          GroupKernelEdge(d_side, m, a_.matches[i].data_edges, &reason);
+      if (de < 0) return Fail(reason);
+      if (p_match[pe] >= 0) {
+        return Fail("matches " + Str(p_match[pe]) + " and " + Str(m) +
+                    " both match pattern kernel edge " +
+                    KernelEdgeName(p_, pk_, pe));
+      }
+      if (d_match[de] >= 0) {
+        return Fail("matches " + Str(d_match[de]) + " and " + Str(m) +
+                    " both match data kernel edge " +
+                    KernelEdgeName(d_, dk_, de));
+      }
+      p_match[pe] = m;
+      d_match[de] = m;
+      matched_.emplace_back(pe, de);
+    }
+    for (size_t k = 0; k < pk_.edges.size(); ++k) {
+      if (p_match[k] < 0) {
+        return Fail("pattern kernel edge " +
+                    KernelEdgeName(p_, pk_, static_cast<int>(k)) +
+                    " has no match");
+      }
+    }
+    for (size_t k = 0; k < dk_.edges.size(); ++k) {
+      if (d_match[k] < 0) {
+        return Fail("data kernel edge " +
+                    KernelEdgeName(d_, dk_, static_cast<int>(k)) +
+                    " is matched to no pattern kernel edge");
+      }
+    }
+    return true;
+  }
+
+  /// The vertex map: keys exactly the pattern vertices of P', values in S',
+  /// constant on each vertex of P', a bijection of kernel vertices that
+  /// sends the root to the root and each matched edge's ends to the ends of
+  /// its image.
+  bool CheckVertexMap() {
+    std::vector<int> image(pattern_.NumVertices(), -1);  // P' blob -> S' blob
+    std::vector<int> image_key(pattern_.NumVertices(), 0);  // a key giving it
+    for (const auto& [key, value] : a_.vertex_map) {
+      const std::string entry =
+          "vertex_map sends " + Str(key) + " to " + Str(value) + ", ";
+      const int u = p_.Vertex(key);
+      if (u < 0) {
+        return Fail("vertex_map key " + Str(key) + " is not a pattern vertex");
+      }
+      if (!pk_.is_kernel[pk_.blob[u]]) {
+        return Fail("vertex_map has a key for pattern vertex " + Str(key) +
+                    ", which is merged away in P'");
+      }
+      const int v = d_.Vertex(value);
+      if (v < 0) return Fail(entry + "which is not a data vertex");
+      if (!in_s_[v]) return Fail(entry + "which is not a kept data vertex");
+      if (!dk_.is_kernel[dk_.blob[v]]) {
+        return Fail(entry + "which is merged away in S'");
+      }
+      const int pb = pk_.blob[u];
+      const int db = dk_.blob[v];
+      if (image[pb] < 0) {
+        image[pb] = db;
+        image_key[pb] = key;
+      } else if (image[pb] != db) {
+        return Fail(
+            "vertex_map sends " + Str(image_key[pb]) + " and " + Str(key) +
+            ", which are one vertex of P', into different vertices of S' (" +
+            Str(a_.vertex_map.at(image_key[pb])) + " and " + Str(value) + ")");
+      }
+    }
+    for (int u = 0; u < pattern_.NumVertices(); ++u) {
+      if (pk_.is_kernel[pk_.blob[u]] && a_.vertex_map.count(p_.Id(u)) == 0) {
+        return Fail("pattern vertex " + Str(p_.Id(u)) +
+                    " belongs to a vertex of P' but has no vertex_map key");
+      }
+    }
+    // Injective is enough: the matches pair the kernel edges one to one, so
+    // P' and S' have as many vertices.
+    std::vector<int> preimage(data_.NumVertices(), -1);  // S' blob -> P' blob
+    for (int u = 0; u < pattern_.NumVertices(); ++u) {
+      const int pb = pk_.blob[u];
+      if (pb != u || !pk_.is_kernel[pb]) continue;
+      int& back = preimage[image[pb]];
+      if (back >= 0) {
+        return Fail("vertex_map is not a bijection: " + Str(image_key[back]) +
+                    " and " + Str(image_key[pb]) +
+                    ", in different vertices of P', both go to the vertex of "
+                    "S' that holds " +
+                    Str(a_.vertex_map.at(image_key[pb])));
+      }
+      back = pb;
+    }
+    const int root_blob = pk_.blob[pattern_root_];
+    if (image[root_blob] != dk_.blob[data_root_]) {
+      return Fail("vertex_map sends pattern_root " + Str(a_.pattern_root) +
+                  " to " + Str(a_.vertex_map.at(image_key[root_blob])) +
+                  ", which is not in the vertex of S' that holds data_root " +
+                  Str(a_.data_root));
+    }
+    for (size_t i = 0; i < matched_.size(); ++i) {
+      const Kernel::Edge& pe = pk_.edges[matched_[i].first];
+      const Kernel::Edge& de = dk_.edges[matched_[i].second];
+      if (image[pe.top] != de.top || image[pe.bottom] != de.bottom) {
+        return Fail("match " + Str(static_cast<int>(i)) +
+                    " pairs pattern kernel edge " +
+                    KernelEdgeName(p_, pk_, matched_[i].first) +
+                    " with data kernel edge " +
+                    KernelEdgeName(d_, dk_, matched_[i].second) +
+                    ", but vertex_map does not send the upper and lower ends "
+                    "of the one to those of the other");
+      }
+    }
+    return true;
+  }
+
+  /// Each match's cost is g of its summed weights, and the distance is the
+  /// sum of the matches and of every deletion, charged per original edge.
+  bool CheckCosts() {
+    if (!std::isfinite(a_.distance)) {
+      return Fail("distance " + Number(a_.distance) + " is not finite");
+    }
+    // Summed here rather than taken from TotalDeletionCost in alignment.cc,
+    // so that the check stays independent of the code it checks.
+    double total_deletion = 0;
+    for (const TreeEdge& edge : pattern_.Edges()) {
+      total_deletion += EdgeCost(a_.cost, edge.weight, 0);
+    }
+    const double tolerance =
+        1e-9 * std::max({1.0, a_.distance, total_deletion});
+    double match_cost = 0;
+    for (size_t i = 0; i < matched_.size(); ++i) {
+      const double pattern_weight =
+          KernelWeight(pattern_, pk_.edges[matched_[i].first]);
+      const double data_weight =
+          KernelWeight(data_, dk_.edges[matched_[i].second]);
+      const double g = EdgeCost(a_.cost, pattern_weight, data_weight);
+      const double declared = a_.matches[i].cost;
+      if (!(std::abs(declared - g) <=
+            std::max(tolerance, 1e-9 * std::abs(g)))) {
+        return Fail("match " + Str(static_cast<int>(i)) + " has cost " +
+                    Number(declared) + ", but g(" + Number(pattern_weight) +
+                    ", " + Number(data_weight) + ") = " + Number(g));
+      }
+      match_cost += g;
+    }
+    double pattern_deletion = 0;
+    for (int e = 0; e < pattern_.NumEdges(); ++e) {
+      if (p_deleted_[e]) {
+        pattern_deletion += EdgeCost(a_.cost, pattern_.Edge(e).weight, 0);
+      }
+    }
+    double data_deletion = 0;
+    for (int e = 0; e < data_.NumEdges(); ++e) {
+      if (d_deleted_[e]) {
+        data_deletion += EdgeCost(a_.cost, 0, data_.Edge(e).weight);
+      }
+    }
+    const double total = match_cost + pattern_deletion + data_deletion;
+    const std::string breakdown =
+        " (matches " + Number(match_cost) + ", pattern deletions " +
+        Number(pattern_deletion) + ", data deletions " + Number(data_deletion) +
+        ")";
+    if (!std::isfinite(total)) {
+      return Fail("the recomputed cost is not finite" + breakdown);
+    }
+    if (!(std::abs(total - a_.distance) <= tolerance)) {
+      return Fail("distance " + Number(a_.distance) +
+                  " differs from the recomputed cost " + Number(total) +
+                  breakdown);
+    }
+    return true;
+  }
+
+  static double KernelWeight(const WeightedTree& tree,
+                             const Kernel::Edge& edge) {
+    double weight = 0;
+    for (const int e : edge.edges) weight += tree.Edge(e).weight;
+    return weight;
+  }
+
+  const WeightedTree& pattern_;
+  const WeightedTree& data_;
+  const Alignment& a_;
+  const TreeIndex p_;
+  const TreeIndex d_;
+  const std::vector<std::vector<TreeNeighbor>> p_adjacency_;
+  const std::vector<std::vector<TreeNeighbor>> d_adjacency_;
+  /// The pattern "subtree" is the whole pattern.
+  const std::vector<bool> all_pattern_;
+  int pattern_root_ = -1;  // vertex indices
+  int data_root_ = -1;
+  std::vector<bool> in_s_;       // per data vertex: in the cut S
+  std::vector<bool> p_deleted_;  // per pattern edge: in XP
+  std::vector<bool> d_deleted_;  // per data edge: in XS
+  Kernel pk_;                    // P'
+  Kernel dk_;                    // S'
+  /// Per match: its pattern and data kernel edges.
+  std::vector<std::pair<int, int>> matched_;
+  std::string reason_;
+};
 
 }  // namespace
 
@@ -258,281 +605,10 @@ bool CheckAlignment(const WeightedTree& pattern, const WeightedTree& data,
                     const Alignment& alignment, std::string* why) {
   pattern.Validate("pattern tree");
   data.Validate("data tree");
-  std::string reason;
-  auto fail = [why](const std::string& message) {
-    if (why != nullptr) *why = message;
-    return false;
-  };
-  const Alignment& a = alignment;
-
-  // Mode, cost function and roots.
-  const std::vector<AlignmentMode>& modes = AllAlignmentModes();
-  if (std::find(modes.begin(), modes.end(), a.mode) == modes.end()) {
-    return fail("unknown alignment mode " + Str(static_cast<int>(a.mode)));
-  }
-  if (a.cost != CostFunction::kAbs && a.cost != CostFunction::kSquared) {
-    return fail("unknown cost function " + Str(static_cast<int>(a.cost)));
-  }
-  const TreeIndex p(pattern);
-  const TreeIndex d(data);
-  const int pattern_root = p.Vertex(a.pattern_root);
-  if (pattern_root < 0) {
-    return fail("pattern_root " + Str(a.pattern_root) + " is not a pattern vertex");
-  }
-  const int data_root = d.Vertex(a.data_root);
-  if (data_root < 0) {
-    return fail("data_root " + Str(a.data_root) + " is not a data vertex");
-  }
-  const std::string mode = ToString(a.mode);
-  if (PatternIsRooted(a.mode)) {
-    if (!pattern.Root()) {
-      return fail("mode " + mode + " roots the pattern, but the pattern tree has no root");
-    }
-    if (*pattern.Root() != a.pattern_root) {
-      return fail("pattern_root " + Str(a.pattern_root) +
-                  " is not the pattern tree's root " + Str(*pattern.Root()) +
-                  " (mode " + mode + ")");
-    }
-  }
-  if (DataIsRooted(a.mode)) {
-    if (!data.Root()) {
-      return fail("mode " + mode + " roots the data, but the data tree has no root");
-    }
-    if (*data.Root() != a.data_root) {
-      return fail("data_root " + Str(a.data_root) + " is not the data tree's root " +
-                  Str(*data.Root()) + " (mode " + mode + ")");
-    }
-  }
-
-  // The cut S: existing, distinct vertices, holding data_root, connected.
-  std::vector<bool> in_s(data.NumVertices(), false);
-  for (const int id : a.kept_data_vertices) {
-    const int v = d.Vertex(id);
-    if (v < 0) return fail("kept data vertex " + Str(id) + " is not a data vertex");
-    if (in_s[v]) return fail("kept data vertex " + Str(id) + " is listed twice");
-    in_s[v] = true;
-  }
-  if (!in_s[data_root]) {
-    return fail("kept_data_vertices does not hold data_root " + Str(a.data_root));
-  }
-  const std::vector<std::vector<TreeNeighbor>> p_adjacency = pattern.Adjacency();
-  const std::vector<std::vector<TreeNeighbor>> d_adjacency = data.Adjacency();
-  {
-    std::vector<bool> reached(data.NumVertices(), false);
-    std::vector<int> stack = {data_root};
-    reached[data_root] = true;
-    while (!stack.empty()) {
-      const int v = stack.back();
-      stack.pop_back();
-      for (const TreeNeighbor& next : d_adjacency[v]) {
-        if (in_s[next.vertex] && !reached[next.vertex]) {
-          reached[next.vertex] = true;
-          stack.push_back(next.vertex);
-        }
-      }
-    }
-    for (const int id : a.kept_data_vertices) {
-      if (!reached[d.Vertex(id)]) {
-        return fail("the kept set is not connected: kept data vertex " + Str(id) +
-                    " is not connected to data_root " + Str(a.data_root) +
-                    " within it");
-      }
-    }
-  }
-
-  // XP and XS.
-  std::vector<bool> p_deleted(pattern.NumEdges(), false);
-  for (const EdgeIds& ids : a.deleted_pattern_edges) {
-    const int e = p.Edge(ids);
-    if (e < 0) {
-      return fail("deleted pattern edge " + EdgeName(ids) +
-                  " is not an edge of the pattern tree");
-    }
-    if (p_deleted[e]) {
-      return fail("deleted pattern edge " + EdgeName(ids) + " is listed twice");
-    }
-    p_deleted[e] = true;
-  }
-  std::vector<bool> d_deleted(data.NumEdges(), false);
-  for (const EdgeIds& ids : a.deleted_data_edges) {
-    const int e = d.Edge(ids);
-    if (e < 0) {
-      return fail("deleted data edge " + EdgeName(ids) +
-                  " is not an edge of the data tree");
-    }
-    if (!in_s[d.Vertex(ids[0])] || !in_s[d.Vertex(ids[1])]) {
-      return fail("deleted data edge " + EdgeName(ids) +
-                  " is not inside the kept set");
-    }
-    if (d_deleted[e]) {
-      return fail("deleted data edge " + EdgeName(ids) + " is listed twice");
-    }
-    d_deleted[e] = true;
-  }
-
-  // The two kernels, and the matches as a bijection between their edges.
-  const std::vector<bool> all_pattern(pattern.NumVertices(), true);
-  const Kernel pk = ComputeKernel(pattern, p_adjacency, all_pattern, p_deleted,
-                                  pattern_root);
-  const Kernel dk = ComputeKernel(data, d_adjacency, in_s, d_deleted, data_root);
-  const Side p_side{"pattern", p, pk, all_pattern, p_deleted};
-  const Side d_side{"data", d, dk, in_s, d_deleted};
-  std::vector<int> p_match(pk.edges.size(), -1);
-  std::vector<int> d_match(dk.edges.size(), -1);
-  std::vector<std::pair<int, int>> matched;  // per match: (pattern, data) edge
-  for (size_t i = 0; i < a.matches.size(); ++i) {
-    const int m = static_cast<int>(i);
-    const int pe = GroupKernelEdge(p_side, m, a.matches[i].pattern_edges, &reason);
-    if (pe < 0) return fail(reason);
-    const int de = GroupKernelEdge(d_side, m, a.matches[i].data_edges, &reason);
-    if (de < 0) return fail(reason);
-    if (p_match[pe] >= 0) {
-      return fail("matches " + Str(p_match[pe]) + " and " + Str(m) +
-                  " both match pattern kernel edge " + KernelEdgeName(p, pk, pe));
-    }
-    if (d_match[de] >= 0) {
-      return fail("matches " + Str(d_match[de]) + " and " + Str(m) +
-                  " both match data kernel edge " + KernelEdgeName(d, dk, de));
-    }
-    p_match[pe] = m;
-    d_match[de] = m;
-    matched.emplace_back(pe, de);
-  }
-  for (size_t k = 0; k < pk.edges.size(); ++k) {
-    if (p_match[k] < 0) {
-      return fail("pattern kernel edge " + KernelEdgeName(p, pk, static_cast<int>(k)) +
-                  " has no match");
-    }
-  }
-  for (size_t k = 0; k < dk.edges.size(); ++k) {
-    if (d_match[k] < 0) {
-      return fail("data kernel edge " + KernelEdgeName(d, dk, static_cast<int>(k)) +
-                  " is matched to no pattern kernel edge");
-    }
-  }
-
-  // The vertex map: keys exactly the pattern vertices of P', values in S',
-  // constant on each vertex of P', and a bijection of kernel vertices.
-  std::vector<int> image(pattern.NumVertices(), -1);   // P' blob -> S' blob
-  std::vector<int> image_key(pattern.NumVertices(), 0);  // a key giving it
-  std::vector<int> preimage(data.NumVertices(), -1);   // S' blob -> P' blob
-  for (const auto& [key, value] : a.vertex_map) {
-    const std::string entry =
-        "vertex_map sends " + Str(key) + " to " + Str(value) + ", ";
-    const int u = p.Vertex(key);
-    if (u < 0) return fail("vertex_map key " + Str(key) + " is not a pattern vertex");
-    if (!pk.is_kernel[pk.blob[u]]) {
-      return fail("vertex_map has a key for pattern vertex " + Str(key) +
-                  ", which is merged away in P'");
-    }
-    const int v = d.Vertex(value);
-    if (v < 0) return fail(entry + "which is not a data vertex");
-    if (!in_s[v]) return fail(entry + "which is not a kept data vertex");
-    if (!dk.is_kernel[dk.blob[v]]) return fail(entry + "which is merged away in S'");
-    const int pb = pk.blob[u];
-    const int db = dk.blob[v];
-    if (image[pb] < 0) {
-      image[pb] = db;
-      image_key[pb] = key;
-    } else if (image[pb] != db) {
-      return fail("vertex_map sends " + Str(image_key[pb]) + " and " + Str(key) +
-                  ", which are one vertex of P', into different vertices of S' (" +
-                  Str(a.vertex_map.at(image_key[pb])) + " and " + Str(value) + ")");
-    }
-  }
-  for (int u = 0; u < pattern.NumVertices(); ++u) {
-    if (pk.is_kernel[pk.blob[u]] && a.vertex_map.count(p.Id(u)) == 0) {
-      return fail("pattern vertex " + Str(p.Id(u)) +
-                  " belongs to a vertex of P' but has no vertex_map key");
-    }
-  }
-  for (int u = 0; u < pattern.NumVertices(); ++u) {
-    const int pb = pk.blob[u];
-    if (pb != u || !pk.is_kernel[pb]) continue;
-    int& back = preimage[image[pb]];
-    if (back >= 0 && back != pb) {
-      return fail("vertex_map is not a bijection: " + Str(image_key[back]) + " and " +
-                  Str(image_key[pb]) + ", in different vertices of P', both go to " +
-                  "the vertex of S' that holds " +
-                  Str(a.vertex_map.at(image_key[pb])));
-    }
-    back = pb;
-  }
-  for (const int id : a.kept_data_vertices) {
-    const int db = dk.blob[d.Vertex(id)];
-    if (dk.is_kernel[db] && preimage[db] < 0) {
-      return fail("vertex_map is not a bijection: no pattern vertex goes to the "
-                  "vertex of S' that holds data vertex " + Str(id));
-    }
-  }
-  if (image[pk.blob[pattern_root]] != dk.blob[data_root]) {
-    return fail("vertex_map sends pattern_root " + Str(a.pattern_root) + " to " +
-                Str(a.vertex_map.at(image_key[pk.blob[pattern_root]])) +
-                ", which is not in the vertex of S' that holds data_root " +
-                Str(a.data_root));
-  }
-  for (size_t i = 0; i < matched.size(); ++i) {
-    const Kernel::Edge& pe = pk.edges[matched[i].first];
-    const Kernel::Edge& de = dk.edges[matched[i].second];
-    if (image[pe.top] != de.top || image[pe.bottom] != de.bottom) {
-      return fail("match " + Str(static_cast<int>(i)) + " pairs pattern kernel edge " +
-                  KernelEdgeName(p, pk, matched[i].first) + " with data kernel edge " +
-                  KernelEdgeName(d, dk, matched[i].second) +
-                  ", but vertex_map does not send the upper and lower ends of the "
-                  "one to those of the other");
-    }
-  }
-
-  // Costs. The total deletion cost (for the tolerance) is summed here rather
-  // than taken from alignment.cc, so that the check stays independent.
-  if (!std::isfinite(a.distance)) {
-    return fail("distance " + Number(a.distance) + " is not finite");
-  }
-  double total_deletion = 0;
-  for (const TreeEdge& edge : pattern.Edges()) {
-    total_deletion += EdgeCost(a.cost, edge.weight, 0);
-  }
-  const double tolerance =
-      1e-9 * std::max({1.0, a.distance, total_deletion});
-  double match_cost = 0;
-  for (size_t i = 0; i < matched.size(); ++i) {
-    double pattern_weight = 0;
-    for (const int e : pk.edges[matched[i].first].edges) {
-      pattern_weight += pattern.Edge(e).weight;
-    }
-    double data_weight = 0;
-    for (const int e : dk.edges[matched[i].second].edges) {
-      data_weight += data.Edge(e).weight;
-    }
-    const double g = EdgeCost(a.cost, pattern_weight, data_weight);
-    const double declared = a.matches[i].cost;
-    if (!(std::abs(declared - g) <= std::max(tolerance, 1e-9 * std::abs(g)))) {
-      return fail("match " + Str(static_cast<int>(i)) + " has cost " +
-                  Number(declared) + ", but g(" + Number(pattern_weight) + ", " +
-                  Number(data_weight) + ") = " + Number(g));
-    }
-    match_cost += g;
-  }
-  double pattern_deletion = 0;
-  for (int e = 0; e < pattern.NumEdges(); ++e) {
-    if (p_deleted[e]) pattern_deletion += EdgeCost(a.cost, pattern.Edge(e).weight, 0);
-  }
-  double data_deletion = 0;
-  for (int e = 0; e < data.NumEdges(); ++e) {
-    if (d_deleted[e]) data_deletion += EdgeCost(a.cost, 0, data.Edge(e).weight);
-  }
-  const double total = match_cost + pattern_deletion + data_deletion;
-  const std::string breakdown = " (matches " + Number(match_cost) +
-                                ", pattern deletions " + Number(pattern_deletion) +
-                                ", data deletions " + Number(data_deletion) + ")";
-  if (!std::isfinite(total)) {
-    return fail("the recomputed cost is not finite" + breakdown);
-  }
-  if (!(std::abs(total - a.distance) <= tolerance)) {
-    return fail("distance " + Number(a.distance) + " differs from the recomputed cost " +
-                Number(total) + breakdown);
-  }
-  return true;
+  CertificateCheck check(pattern, data, alignment);
+  if (check.Run()) return true;
+  if (why != nullptr) *why = check.reason();
+  return false;
 }
 
 }  // namespace poseinit

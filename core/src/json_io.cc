@@ -11,13 +11,12 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace poseinit {
 namespace {
@@ -138,7 +137,8 @@ class Reader {
 
   /// A value, short enough for a message.
   static std::string Show(const Json& value) {
-    std::string text = value.dump(-1, ' ', false, Json::error_handler_t::replace);
+    std::string text =
+        value.dump(-1, ' ', false, Json::error_handler_t::replace);
     constexpr size_t kMaxLength = 40;
     if (text.size() > kMaxLength) text = text.substr(0, kMaxLength) + "...";
     return text;
@@ -177,8 +177,8 @@ WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
   reader.CheckSchemaVersion(document);
   WeightedTree tree;
 
-  const Json& vertices = reader.Array(reader.Member(document, "vertices", ""),
-                                      "\"vertices\"");
+  const Json& vertices =
+      reader.Array(reader.Member(document, "vertices", ""), "\"vertices\"");
   for (size_t i = 0; i < vertices.size(); ++i) {
     const std::string path = Index("vertices", i);
     const Json& vertex = reader.Object(vertices[i], path);
@@ -195,7 +195,8 @@ WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
       }
       position.emplace();
       for (size_t k = 0; k < 3; ++k) {
-        (*position)[k] = reader.Number((*value)[k], Index(path + ".position", k));
+        (*position)[k] =
+            reader.Number((*value)[k], Index(path + ".position", k));
       }
     }
     tree.AddVertex(id, std::move(label), position);
@@ -208,8 +209,8 @@ WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
     const Json& edge = reader.Object(edges[i], path);
     const int u = reader.Int(reader.Member(edge, "u", path), path + ".u");
     const int v = reader.Int(reader.Member(edge, "v", path), path + ".v");
-    const std::string name = path + " (" + std::to_string(u) + ", " +
-                             std::to_string(v) + ")";
+    const std::string name =
+        path + " (" + std::to_string(u) + ", " + std::to_string(v) + ")";
     const double weight =
         reader.Number(reader.Member(edge, "weight", name), name + " weight");
     tree.AddEdge(u, v, weight);
@@ -256,7 +257,8 @@ std::string AlignmentToJson(const Alignment& alignment, int indent) {
   document["pattern_root"] = alignment.pattern_root;
   document["data_root"] = alignment.data_root;
   document["kept_data_vertices"] = alignment.kept_data_vertices;
-  document["deleted_pattern_edges"] = PairsToJson(alignment.deleted_pattern_edges);
+  document["deleted_pattern_edges"] =
+      PairsToJson(alignment.deleted_pattern_edges);
   document["deleted_data_edges"] = PairsToJson(alignment.deleted_data_edges);
   OrderedJson matches = OrderedJson::array();
   for (const AlignmentMatch& match : alignment.matches) {
@@ -275,7 +277,8 @@ std::string AlignmentToJson(const Alignment& alignment, int indent) {
   return Dump(document, indent);
 }
 
-Alignment ParseAlignmentJson(const std::string& text, const std::string& source) {
+Alignment ParseAlignmentJson(const std::string& text,
+                             const std::string& source) {
   const Reader reader(source);
   const Json document = reader.Parse(text);
   reader.CheckSchemaVersion(document);
@@ -302,7 +305,8 @@ Alignment ParseAlignmentJson(const std::string& text, const std::string& source)
   alignment.pattern_root = reader.Int(member("pattern_root"), "pattern_root");
   alignment.data_root = reader.Int(member("data_root"), "data_root");
 
-  const Json& kept = reader.Array(member("kept_data_vertices"), "kept_data_vertices");
+  const Json& kept =
+      reader.Array(member("kept_data_vertices"), "kept_data_vertices");
   for (size_t i = 0; i < kept.size(); ++i) {
     alignment.kept_data_vertices.push_back(
         reader.Int(kept[i], Index("kept_data_vertices", i)));
@@ -317,11 +321,12 @@ Alignment ParseAlignmentJson(const std::string& text, const std::string& source)
     const std::string path = Index("matches", i);
     const Json& entry = reader.Object(matches[i], path);
     AlignmentMatch match;
-    match.pattern_edges = reader.Pairs(reader.Member(entry, "pattern_edges", path),
-                                       path + ".pattern_edges");
+    match.pattern_edges = reader.Pairs(
+        reader.Member(entry, "pattern_edges", path), path + ".pattern_edges");
     match.data_edges = reader.Pairs(reader.Member(entry, "data_edges", path),
                                     path + ".data_edges");
-    match.cost = reader.Number(reader.Member(entry, "cost", path), path + ".cost");
+    match.cost =
+        reader.Number(reader.Member(entry, "cost", path), path + ".cost");
     alignment.matches.push_back(std::move(match));
   }
 
@@ -350,12 +355,14 @@ std::string ReadTextFile(const std::string& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw std::invalid_argument(path + ": cannot open: " + std::strerror(errno));
+    throw std::invalid_argument(path +
+                                ": cannot open: " + std::strerror(errno));
   }
   std::string text((std::istreambuf_iterator<char>(in)),
                    std::istreambuf_iterator<char>());
   if (in.bad()) {
-    throw std::invalid_argument(path + ": cannot read: " + std::strerror(errno));
+    throw std::invalid_argument(path +
+                                ": cannot read: " + std::strerror(errno));
   }
   return text;
 }

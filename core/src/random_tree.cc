@@ -35,6 +35,13 @@ std::vector<std::pair<int, int>> DecodePruefer(const std::vector<int>& code,
   return edges;
 }
 
+// Uniform in [0, 1) on a 53-bit grid, from two raw outputs of `rng`.
+double UniformReal53(std::mt19937& rng) {
+  const uint64_t high = rng() >> 5;  // 27 bits
+  const uint64_t low = rng() >> 6;   // 26 bits
+  return static_cast<double>((high << 26) | low) / 9007199254740992.0;
+}
+
 }  // namespace
 
 bool RandomTreeOptions::Check(std::string* why) const {
@@ -107,30 +114,70 @@ WeightedTree RandomTree(const RandomTreeOptions& options, std::mt19937& rng) {
   for (int id = 0; id < n; ++id) tree.AddVertex(id);
   if (n == 1) return tree;
 
-  std::vector<int> code(n - 2);
-  std::vector<int> count(n);
-  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    std::fill(count.begin(), count.end(), 0);
-    for (int& v : code) {
-      v = UniformInt(0, n - 1, rng);
-      ++count[v];
+  // A vertex's degree is its number of occurrences in the Pruefer code plus
+  // one, so degree <= max_degree caps each vertex's count at `cap`. The
+  // codes of length `length` over `m` vertices with every count <= cap
+  // number ways[m][length] = sum_j C(length, j) ways[m-1][length-j]; drawing
+  // the counts vertex by vertex in proportion to that, then a random
+  // arrangement of them, gives a uniform code among the capped ones.
+  const int length = n - 2;
+  const int cap = std::min(options.max_degree - 1, length);
+  std::vector<std::vector<double>> binomial(length + 1);
+  for (int l = 0; l <= length; ++l) {
+    binomial[l].assign(l + 1, 1.0);
+    for (int j = 1; j < l; ++j) {
+      binomial[l][j] = binomial[l - 1][j - 1] + binomial[l - 1][j];
     }
-    // A vertex's degree is its number of occurrences in the code plus one.
-    int largest = 0;
-    int reaching = 0;
-    for (const int c : count) {
-      largest = std::max(largest, c + 1);
-      if (options.required_degree > 0 && c + 1 >= options.required_degree) {
-        ++reaching;
+  }
+  std::vector<std::vector<double>> ways(n + 1,
+                                        std::vector<double>(length + 1, 0.0));
+  ways[0][0] = 1.0;
+  for (int m = 1; m <= n; ++m) {
+    for (int l = 0; l <= length; ++l) {
+      for (int j = 0; j <= std::min(cap, l); ++j) {
+        ways[m][l] += binomial[l][j] * ways[m - 1][l - j];
       }
     }
-    if (largest > options.max_degree) continue;
+  }
+
+  std::vector<int> count(n);
+  std::vector<int> code;
+  code.reserve(length);
+  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+    int left = length;
+    for (int v = 0; v < n; ++v) {
+      const int rest = n - v - 1;
+      double total = 0.0;
+      for (int j = 0; j <= std::min(cap, left); ++j) {
+        total += binomial[left][j] * ways[rest][left - j];
+      }
+      double draw = UniformReal53(rng) * total;
+      int chosen = 0;
+      for (int j = 0; j <= std::min(cap, left); ++j) {
+        const double weight = binomial[left][j] * ways[rest][left - j];
+        if (weight <= 0) continue;
+        chosen = j;
+        if (draw < weight) break;
+        draw -= weight;
+      }
+      count[v] = chosen;
+      left -= chosen;
+    }
     if (options.required_degree > 0) {
+      int reaching = 0;
+      for (const int c : count) {
+        if (c + 1 >= options.required_degree) ++reaching;
+      }
       if (reaching == 0) continue;
       if (options.required_count == RequiredDegreeCount::kExactlyOne &&
           reaching != 1) {
         continue;
       }
+    }
+    code.clear();
+    for (int v = 0; v < n; ++v) code.insert(code.end(), count[v], v);
+    for (int i = length - 1; i > 0; --i) {  // Fisher-Yates
+      std::swap(code[i], code[UniformInt(0, i, rng)]);
     }
     for (const auto& [u, v] : DecodePruefer(code, n)) {
       tree.AddEdge(u, v,
@@ -138,12 +185,12 @@ WeightedTree RandomTree(const RandomTreeOptions& options, std::mt19937& rng) {
     }
     return tree;
   }
-  throw std::runtime_error(
-      "RandomTree: no tree on " + std::to_string(n) +
-      " vertices met the degree constraints (max_degree " +
-      std::to_string(options.max_degree) + ", required_degree " +
-      std::to_string(options.required_degree) + ") in " +
-      std::to_string(options.max_attempts) + " attempts");
+  throw std::runtime_error("RandomTree: no tree on " + std::to_string(n) +
+                           " vertices met the degree constraints (max_degree " +
+                           std::to_string(options.max_degree) +
+                           ", required_degree " +
+                           std::to_string(options.required_degree) + ") in " +
+                           std::to_string(options.max_attempts) + " attempts");
 }
 
 WeightedTree RandomTree(int num_vertices, int max_degree, int required_degree,
@@ -182,8 +229,8 @@ int MaxDegree(const WeightedTree& tree) {
 
 int CountVerticesOfDegreeAtLeast(const WeightedTree& tree, int degree) {
   const std::vector<int> degrees = VertexDegrees(tree);
-  return static_cast<int>(std::count_if(degrees.begin(), degrees.end(),
-                                        [degree](int d) { return d >= degree; }));
+  return static_cast<int>(std::count_if(
+      degrees.begin(), degrees.end(), [degree](int d) { return d >= degree; }));
 }
 
 std::optional<int> FirstVertexOfDegreeAtLeast(const WeightedTree& tree,

@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
-
-#include <nlohmann/json.hpp>
 
 #include "poseinit/core/json_io.h"
 #include "poseinit/core/random_tree.h"
@@ -24,6 +24,8 @@ namespace poseinit {
 namespace {
 
 using Json = nlohmann::json;
+// Output keeps its keys in the order written.
+using OrderedJson = nlohmann::ordered_json;
 
 // Median of a non-empty vector (the mean of the two middle values for an
 // even count). Reorders `values`.
@@ -150,9 +152,9 @@ BenchPairs GenerateBenchPairs(const BenchAlignOptions& options) {
   for (int p = 0; p < options.num_patterns; ++p) {
     std::seed_seq pattern_seed{options.seed, static_cast<uint32_t>(p)};
     std::mt19937 pattern_rng(pattern_seed);
-    result.patterns.push_back(
-        RootAtDegreeAtLeast(RandomTree(PatternTreeOptions(options), pattern_rng),
-                            options.pattern_degree));
+    result.patterns.push_back(RootAtDegreeAtLeast(
+        RandomTree(PatternTreeOptions(options), pattern_rng),
+        options.pattern_degree));
     for (const BenchSize& size : options.sizes) {
       std::seed_seq data_seed{options.seed, static_cast<uint32_t>(p),
                               static_cast<uint32_t>(size.num_vertices),
@@ -163,11 +165,11 @@ BenchPairs GenerateBenchPairs(const BenchAlignOptions& options) {
       for (int t = 0; t < options.num_trees; ++t) {
         BenchPairs::Pair pair;
         pair.pattern = p;
-        pair.data =
-            RootAtDegreeAtLeast(RandomTree(tree_options, data_rng), root_degree);
+        pair.data = RootAtDegreeAtLeast(RandomTree(tree_options, data_rng),
+                                        root_degree);
         pair.source = "generated pair " + std::to_string(result.pairs.size()) +
-                      " (pattern " + std::to_string(p) + ", n = " +
-                      std::to_string(size.num_vertices) + ", tree " +
+                      " (pattern " + std::to_string(p) +
+                      ", n = " + std::to_string(size.num_vertices) + ", tree " +
                       std::to_string(t) + ")";
         result.pairs.push_back(std::move(pair));
       }
@@ -221,9 +223,10 @@ BenchPairs ParseBenchPairs(const std::string& text, const std::string& source) {
     result.pairs.push_back(std::move(pair));
   }
   if (result.pairs.empty()) {
-    throw std::invalid_argument(source + ": no pair (expected one JSON object "
-                                         "{\"pattern\": TREE, \"data\": TREE} "
-                                         "per line)");
+    throw std::invalid_argument(source +
+                                ": no pair (expected one JSON object "
+                                "{\"pattern\": TREE, \"data\": TREE} "
+                                "per line)");
   }
   return result;
 }
@@ -306,7 +309,14 @@ BenchAlignResult RunBenchAlign(
       if (by_pattern[p].empty()) continue;
       // Outside the timing: the pattern side, and a first call on the
       // largest data tree so that the work space has its final size.
-      Aligner aligner(pairs.patterns[p], alignment_options);
+      std::optional<Aligner> built;
+      try {
+        built.emplace(pairs.patterns[p], alignment_options);
+      } catch (const std::invalid_argument& error) {
+        throw std::invalid_argument(pairs.pairs[by_pattern[p].front()].source +
+                                    " (pattern): " + error.what());
+      }
+      Aligner& aligner = *built;
       int largest = by_pattern[p].front();
       for (const int i : by_pattern[p]) {
         if (pairs.pairs[i].data.NumVertices() >
@@ -353,7 +363,8 @@ BenchAlignResult RunBenchAlign(
       for (const int i : members) {
         times.push_back(pair_us[i]);
         total += pair_us[i];
-        row.max_degree = std::max(row.max_degree, MaxDegree(pairs.pairs[i].data));
+        row.max_degree =
+            std::max(row.max_degree, MaxDegree(pairs.pairs[i].data));
       }
       row.worst_us = *std::max_element(times.begin(), times.end());
       row.mean_us = total / static_cast<double>(times.size());
@@ -380,7 +391,8 @@ std::string BenchAlignTable(const BenchAlignResult& result) {
                 "alignments/s");
   text += line;
   for (const BenchAlignRow& row : result.rows) {
-    std::snprintf(line, sizeof(line), "%-16s %4d %4d %6d %11.2f %11.2f %14.0f\n",
+    std::snprintf(line, sizeof(line),
+                  "%-16s %4d %4d %6d %11.2f %11.2f %14.0f\n",
                   ToString(row.mode).c_str(), row.num_vertices, row.max_degree,
                   row.pairs, row.median_us, row.worst_us, row.per_second);
     text += line;
@@ -402,17 +414,17 @@ std::string BenchAlignCsv(const BenchAlignResult& result) {
 
 std::string BenchAlignJson(const BenchAlignResult& result, int indent) {
   const BenchAlignOptions& options = result.options;
-  Json json_options = Json::object();
+  OrderedJson json_options = OrderedJson::object();
   if (result.pairs_source.empty()) {
     json_options["seed"] = options.seed;
     json_options["patterns"] = options.num_patterns;
     json_options["pattern_vertices"] = options.pattern_vertices;
     json_options["pattern_degree"] = options.pattern_degree;
     json_options["trees"] = options.num_trees;
-    Json sizes = Json::array();
+    OrderedJson sizes = OrderedJson::array();
     for (const BenchSize& size : options.sizes) {
-      sizes.push_back({{"n", size.num_vertices},
-                       {"max_degree", size.max_degree}});
+      sizes.push_back(
+          {{"n", size.num_vertices}, {"max_degree", size.max_degree}});
     }
     json_options["sizes"] = sizes;
     json_options["min_weight"] = options.min_weight;
@@ -420,16 +432,19 @@ std::string BenchAlignJson(const BenchAlignResult& result, int indent) {
   } else {
     json_options["pairs"] = result.pairs_source;
   }
-  Json modes = Json::array();
-  for (const AlignmentMode mode : options.modes) modes.push_back(ToString(mode));
+  OrderedJson modes = OrderedJson::array();
+  for (const AlignmentMode mode : options.modes) {
+    modes.push_back(ToString(mode));
+  }
   json_options["modes"] = modes;
   json_options["cost"] = ToString(options.cost);
   json_options["repeat"] = options.repeat;
   json_options["timing"] =
       "one Aligner::Align call with certificate, single thread, "
-      "std::chrono::steady_clock; per pair the median of 'repeat' calls";
+      "std::chrono::steady_clock; per pair the median of 'repeat' calls made "
+      "in as many passes over the pairs of its pattern";
 
-  Json rows = Json::array();
+  OrderedJson rows = OrderedJson::array();
   for (const BenchAlignRow& row : result.rows) {
     rows.push_back({{"mode", ToString(row.mode)},
                     {"n", row.num_vertices},
@@ -440,7 +455,7 @@ std::string BenchAlignJson(const BenchAlignResult& result, int indent) {
                     {"mean_us", Round(row.mean_us, 3)},
                     {"per_second", Round(row.per_second, 1)}});
   }
-  Json json;
+  OrderedJson json;
   json["schema_version"] = 1;
   json["benchmark"] = "align";
   json["options"] = json_options;

@@ -5,13 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <sstream>
-#include <stdexcept>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
 
 namespace poseinit {
 namespace {
@@ -52,9 +51,8 @@ void DrawText(cv::Mat& image, const std::string& text, cv::Point anchor,
 }
 
 // Draws `text` turned 90 degrees counter-clockwise, centred on `centre`.
-void DrawVerticalText(cv::Mat& image, const std::string& text,
-                      cv::Point centre, double scale, const cv::Scalar& colour,
-                      int thickness) {
+void DrawVerticalText(cv::Mat& image, const std::string& text, cv::Point centre,
+                      double scale, const cv::Scalar& colour, int thickness) {
   int baseline = 0;
   const cv::Size size = TextSize(text, scale, thickness, &baseline);
   cv::Mat mask(size.height + baseline + 4, size.width + 4, CV_8UC1,
@@ -119,10 +117,9 @@ struct Frame {
   }
   cv::Point2d ToPixel(double x, double y) const {
     const double v = log_y ? std::log10(y) : y;
-    const double px =
-        area.x + (x - x_min) / (x_max - x_min) * (area.width - 1);
-    const double py =
-        area.y + area.height - 1 - (v - y_min) / (y_max - y_min) * (area.height - 1);
+    const double px = area.x + (x - x_min) / (x_max - x_min) * (area.width - 1);
+    const double py = area.y + area.height - 1 -
+                      (v - y_min) / (y_max - y_min) * (area.height - 1);
     return {px, py};
   }
 };
@@ -387,14 +384,14 @@ void WriteLinePlotPng(const std::vector<PlotSeries>& series,
   }
   if (!options.y_label.empty()) {
     const int label_height = TextSize(options.y_label, label_font, 1).height;
-    const int x = std::max(label_height,
-                           area.x - widest_y_label - 12 - label_height / 2);
+    const int x =
+        std::max(label_height, area.x - widest_y_label - 12 - label_height / 2);
     DrawVerticalText(image, options.y_label, {x, area.y + area.height / 2},
                      label_font, kBlack, 1);
   }
   if (!options.title.empty()) {
-    DrawText(image, options.title,
-             {area.x + area.width / 2, top / 2}, title_font, kBlack,
+    DrawText(image, options.title, {area.x + area.width / 2, top / 2},
+             title_font, kBlack,
              std::max(1, static_cast<int>(std::lround(scale))), 0, 0);
   }
 
@@ -438,8 +435,8 @@ void WriteLinePlotPng(const std::vector<PlotSeries>& series,
       const cv::Point2d a(box.x + pad, y);
       const cv::Point2d b(box.x + pad + sample, y);
       if (one.lines) {
-        cv::line(image, Fixed(a), Fixed(b), colours[s], line_width,
-                 cv::LINE_AA, kShift);
+        cv::line(image, Fixed(a), Fixed(b), colours[s], line_width, cv::LINE_AA,
+                 kShift);
       }
       if (one.markers) {
         DrawMarker(image, (a + b) * 0.5, colours[s], one.open_markers,

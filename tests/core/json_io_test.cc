@@ -219,18 +219,21 @@ TEST(JsonIoTest, RejectsDocumentThatIsNotAnObject) {
 
 TEST(JsonIoTest, RejectsMissingOrMistypedTopLevelFields) {
   EXPECT_TRUE(TreeRejected(R"({"edges": []})", {"missing \"vertices\""}));
-  EXPECT_TRUE(TreeRejected(R"({"vertices": [{"id": 1}]})", {"missing \"edges\""}));
+  EXPECT_TRUE(
+      TreeRejected(R"({"vertices": [{"id": 1}]})", {"missing \"edges\""}));
   EXPECT_TRUE(TreeRejected(R"({"vertices": {"id": 1}, "edges": []})",
                            {"\"vertices\" is not an array"}));
   EXPECT_TRUE(TreeRejected(R"({"vertices": [{"id": 1}], "edges": 0})",
                            {"\"edges\" is not an array"}));
-  EXPECT_TRUE(TreeRejected(R"({"schema_version": 2, "vertices": [], "edges": []})",
-                           {"schema_version 2 is not supported"}));
+  EXPECT_TRUE(
+      TreeRejected(R"({"schema_version": 2, "vertices": [], "edges": []})",
+                   {"schema_version 2 is not supported"}));
   EXPECT_TRUE(TreeRejected(
       R"({"schema_version": "1", "vertices": [{"id": 1}], "edges": []})",
       {"schema_version \"1\" is not supported"}));
-  EXPECT_TRUE(TreeRejected(R"({"root": "a", "vertices": [{"id": 1}], "edges": []})",
-                           {"root is not an integer"}));
+  EXPECT_TRUE(
+      TreeRejected(R"({"root": "a", "vertices": [{"id": 1}], "edges": []})",
+                   {"root is not an integer"}));
 }
 
 TEST(JsonIoTest, RejectsMistypedVertices) {
@@ -238,14 +241,16 @@ TEST(JsonIoTest, RejectsMistypedVertices) {
                            {"vertices[1] is not an object"}));
   EXPECT_TRUE(TreeRejected(R"({"vertices": [{"label": "x"}], "edges": []})",
                            {"vertices[0] has no \"id\""}));
-  EXPECT_TRUE(TreeRejected(R"({"vertices": [{"id": 0}, {"id": "1"}], "edges": []})",
-                           {"vertices[1].id is not an integer"}));
+  EXPECT_TRUE(
+      TreeRejected(R"({"vertices": [{"id": 0}, {"id": "1"}], "edges": []})",
+                   {"vertices[1].id is not an integer"}));
   EXPECT_TRUE(TreeRejected(R"({"vertices": [{"id": 1.5}], "edges": []})",
                            {"vertices[0].id is not an integer", "1.5"}));
   EXPECT_TRUE(TreeRejected(R"({"vertices": [{"id": 3000000000}], "edges": []})",
                            {"vertices[0].id", "out of the range of int"}));
-  EXPECT_TRUE(TreeRejected(R"({"vertices": [{"id": 0, "label": 4}], "edges": []})",
-                           {"vertices[0].label is not a string"}));
+  EXPECT_TRUE(
+      TreeRejected(R"({"vertices": [{"id": 0, "label": 4}], "edges": []})",
+                   {"vertices[0].label is not a string"}));
   EXPECT_TRUE(TreeRejected(
       R"({"vertices": [{"id": 0, "position": [1, 2]}], "edges": []})",
       {"vertices[0].position is not an array of 3 numbers"}));
@@ -259,7 +264,8 @@ TEST(JsonIoTest, RejectsMistypedVertices) {
 
 TEST(JsonIoTest, RejectsMistypedEdges) {
   const std::string two = R"({"vertices": [{"id": 0}, {"id": 1}], "edges": )";
-  EXPECT_TRUE(TreeRejected(two + R"([[0, 1, 0.5]]})", {"edges[0] is not an object"}));
+  EXPECT_TRUE(
+      TreeRejected(two + R"([[0, 1, 0.5]]})", {"edges[0] is not an object"}));
   EXPECT_TRUE(TreeRejected(two + R"([{"u": 0, "weight": 1}]})",
                            {"edges[0] has no \"v\""}));
   EXPECT_TRUE(TreeRejected(two + R"([{"u": "0", "v": 1, "weight": 1}]})",
@@ -273,8 +279,8 @@ TEST(JsonIoTest, RejectsMistypedEdges) {
   EXPECT_TRUE(TreeRejected(two + R"([{"u": 0, "v": 1, "weight": true}]})",
                            {"edges[0] (0, 1) weight is not a number"}));
   // JSON has no infinity; a number too large for a double is refused.
-  EXPECT_TRUE(TreeRejected(two + R"([{"u": 0, "v": 1, "weight": 1e400}]})",
-                           {"1e400"}));
+  EXPECT_TRUE(
+      TreeRejected(two + R"([{"u": 0, "v": 1, "weight": 1e400}]})", {"1e400"}));
 }
 
 TEST(JsonIoTest, RejectsGraphsThatAreNotTrees) {
@@ -307,17 +313,20 @@ TEST(JsonIoTest, RejectsGraphsThatAreNotTrees) {
 }
 
 TEST(JsonIoTest, MissingOrUnreadableFileThrows) {
-  const std::string missing = ::testing::TempDir() + "/poseinit_no_such_file.json";
-  EXPECT_TRUE(ThrowsWith([&] { ReadTreeJson(missing); }, missing, {"cannot open"}));
-  EXPECT_TRUE(ThrowsWith([&] { ReadTextFile(missing); }, missing, {"cannot open"}));
+  const std::string missing =
+      ::testing::TempDir() + "/poseinit_no_such_file.json";
+  EXPECT_TRUE(
+      ThrowsWith([&] { ReadTreeJson(missing); }, missing, {"cannot open"}));
+  EXPECT_TRUE(
+      ThrowsWith([&] { ReadTextFile(missing); }, missing, {"cannot open"}));
   const std::string folder = ::testing::TempDir();
   EXPECT_TRUE(ThrowsWith([&] { ReadTextFile(folder); }, folder, {"directory"}));
 }
 
 TEST(JsonIoTest, FileErrorsNameThePath) {
   const TempFile file("broken.json", R"({"vertices": [{"id": 0}], "edges": [)");
-  EXPECT_TRUE(
-      ThrowsWith([&] { ReadTreeJson(file.Path()); }, file.Path(), {"malformed JSON"}));
+  EXPECT_TRUE(ThrowsWith([&] { ReadTreeJson(file.Path()); }, file.Path(),
+                         {"malformed JSON"}));
   const TempFile cyclic("cyclic.json", R"({"vertices": [{"id": 0}, {"id": 1}],
       "edges": [{"u": 0, "v": 1, "weight": 1}, {"u": 1, "v": 0, "weight": 1}]})");
   EXPECT_TRUE(ThrowsWith([&] { ReadTreeJson(cyclic.Path()); }, cyclic.Path(),
@@ -334,7 +343,8 @@ TEST(JsonIoTest, ParsesTheSpecExample) {
 TEST(JsonIoTest, CertificateRoundTrip) {
   Alignment alignment = ExampleAlignment();
   for (const AlignmentMode mode : AllAlignmentModes()) {
-    for (const CostFunction cost : {CostFunction::kAbs, CostFunction::kSquared}) {
+    for (const CostFunction cost :
+         {CostFunction::kAbs, CostFunction::kSquared}) {
       alignment.mode = mode;
       alignment.cost = cost;
       alignment.distance = 1.0 / 3.0;
@@ -342,19 +352,22 @@ TEST(JsonIoTest, CertificateRoundTrip) {
       alignment.vertex_map[-3] = 100;
       for (const int indent : {-1, 2}) {
         ExpectSameAlignment(
-            ParseAlignmentJson(AlignmentToJson(alignment, indent), "round_trip"),
+            ParseAlignmentJson(AlignmentToJson(alignment, indent),
+                               "round_trip"),
             alignment);
       }
     }
   }
   // An alignment with nothing in it survives too.
   Alignment empty;
-  ExpectSameAlignment(ParseAlignmentJson(AlignmentToJson(empty), "empty"), empty);
+  ExpectSameAlignment(ParseAlignmentJson(AlignmentToJson(empty), "empty"),
+                      empty);
 }
 
 TEST(JsonIoTest, CertificateJsonHasTheSpecLayout) {
   const std::string text = AlignmentToJson(ExampleAlignment(), -1);
-  EXPECT_NE(text.find("\"mode\":\"rooted-unrooted\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"mode\":\"rooted-unrooted\""), std::string::npos)
+      << text;
   EXPECT_NE(text.find("\"cost\":\"abs\""), std::string::npos) << text;
   EXPECT_NE(text.find("\"deleted_pattern_edges\":[[1,0]]"), std::string::npos);
   EXPECT_NE(text.find("\"kept_data_vertices\":[4,7,12,15]"), std::string::npos);
@@ -363,10 +376,17 @@ TEST(JsonIoTest, CertificateJsonHasTheSpecLayout) {
             std::string::npos)
       << text;
   // Keys in the order of the spec.
-  const std::vector<std::string> keys = {
-      "schema_version", "mode", "cost", "distance", "pattern_root",
-      "data_root", "kept_data_vertices", "deleted_pattern_edges",
-      "deleted_data_edges", "matches", "vertex_map"};
+  const std::vector<std::string> keys = {"schema_version",
+                                         "mode",
+                                         "cost",
+                                         "distance",
+                                         "pattern_root",
+                                         "data_root",
+                                         "kept_data_vertices",
+                                         "deleted_pattern_edges",
+                                         "deleted_data_edges",
+                                         "matches",
+                                         "vertex_map"};
   size_t last = 0;
   for (const std::string& key : keys) {
     const size_t at = text.find("\"" + key + "\"");
@@ -388,19 +408,23 @@ TEST(JsonIoTest, RejectsBadCertificates) {
     EXPECT_NE(at, std::string::npos) << from;
     return text.replace(at, from.size(), to);
   };
-  EXPECT_TRUE(CertificateRejected(edited("\"schema_version\": 1", "\"schema_version\": 3"),
-                                  {"schema_version 3 is not supported"}));
-  EXPECT_TRUE(CertificateRejected(edited("\"rooted-unrooted\"", "\"sideways\""),
-                                  {"mode \"sideways\" is not one of", "rooted"}));
+  EXPECT_TRUE(CertificateRejected(
+      edited("\"schema_version\": 1", "\"schema_version\": 3"),
+      {"schema_version 3 is not supported"}));
+  EXPECT_TRUE(
+      CertificateRejected(edited("\"rooted-unrooted\"", "\"sideways\""),
+                          {"mode \"sideways\" is not one of", "rooted"}));
   EXPECT_TRUE(CertificateRejected(edited("\"mode\": \"rooted-unrooted\",", ""),
                                   {"missing \"mode\""}));
-  EXPECT_TRUE(CertificateRejected(edited("\"abs\"", "\"cubic\""),
-                                  {"cost \"cubic\" is not one of abs, squared"}));
+  EXPECT_TRUE(
+      CertificateRejected(edited("\"abs\"", "\"cubic\""),
+                          {"cost \"cubic\" is not one of abs, squared"}));
   EXPECT_TRUE(CertificateRejected(edited("0.35", "\"0.35\""),
                                   {"distance is not a number"}));
   EXPECT_TRUE(CertificateRejected(edited("0.35", "1e999"), {"1e999"}));
-  EXPECT_TRUE(CertificateRejected(edited("\"pattern_root\": 1", "\"pattern_root\": 1.5"),
-                                  {"pattern_root is not an integer"}));
+  EXPECT_TRUE(CertificateRejected(
+      edited("\"pattern_root\": 1", "\"pattern_root\": 1.5"),
+      {"pattern_root is not an integer"}));
   EXPECT_TRUE(CertificateRejected(edited("\"data_root\": 12,", ""),
                                   {"missing \"data_root\""}));
   EXPECT_TRUE(CertificateRejected(edited("[4, 7, 12, 15]", "[4, \"7\"]"),
@@ -411,20 +435,23 @@ TEST(JsonIoTest, RejectsBadCertificates) {
                                   {"deleted_pattern_edges[0] is not a pair"}));
   EXPECT_TRUE(CertificateRejected(edited("[[7, 12]]", "[[7], [1, 2]]"),
                                   {"deleted_data_edges[0] is not a pair"}));
-  EXPECT_TRUE(CertificateRejected(edited("[[7, 12]]", "[[7, \"x\"]]"),
-                                  {"deleted_data_edges[0][1] is not an integer"}));
+  EXPECT_TRUE(
+      CertificateRejected(edited("[[7, 12]]", "[[7, \"x\"]]"),
+                          {"deleted_data_edges[0][1] is not an integer"}));
   EXPECT_TRUE(CertificateRejected(edited("\"matches\"", "\"match\""),
                                   {"missing \"matches\""}));
   EXPECT_TRUE(CertificateRejected(edited(", \"cost\": 0.05", ""),
                                   {"matches[0] has no \"cost\""}));
   EXPECT_TRUE(CertificateRejected(edited("\"cost\": 0.05", "\"cost\": \"low\""),
                                   {"matches[0].cost is not a number"}));
-  EXPECT_TRUE(CertificateRejected(edited("[[12, 15], [15, 4]]", "[[12, 15], 4]"),
-                                  {"matches[0].data_edges[1] is not a pair"}));
+  EXPECT_TRUE(
+      CertificateRejected(edited("[[12, 15], [15, 4]]", "[[12, 15], 4]"),
+                          {"matches[0].data_edges[1] is not a pair"}));
   EXPECT_TRUE(CertificateRejected(edited("\"pattern_edges\": [[1, 2]], ", ""),
                                   {"matches[0] has no \"pattern_edges\""}));
-  EXPECT_TRUE(CertificateRejected(edited("\"0\": 12", "\"head\": 12"),
-                                  {"vertex_map key \"head\" is not an integer"}));
+  EXPECT_TRUE(
+      CertificateRejected(edited("\"0\": 12", "\"head\": 12"),
+                          {"vertex_map key \"head\" is not an integer"}));
   EXPECT_TRUE(CertificateRejected(edited("\"0\": 12", "\"0x\": 12"),
                                   {"vertex_map key \"0x\""}));
   EXPECT_TRUE(CertificateRejected(edited("\"0\": 12", "\"\": 12"),
@@ -433,8 +460,9 @@ TEST(JsonIoTest, RejectsBadCertificates) {
                                   {"vertex_map[\"0\"] is not an integer"}));
   EXPECT_TRUE(CertificateRejected(edited("\"0\": 12", "\"00\": 12, \"0\": 3"),
                                   {"repeats pattern vertex 0"}));
-  EXPECT_TRUE(CertificateRejected(edited("{\"0\": 12, \"1\": 12, \"2\": 4}", "[]"),
-                                  {"vertex_map is not an object"}));
+  EXPECT_TRUE(
+      CertificateRejected(edited("{\"0\": 12, \"1\": 12, \"2\": 4}", "[]"),
+                          {"vertex_map is not an object"}));
 }
 
 }  // namespace

@@ -40,8 +40,9 @@ IndexedTree ToIndexed(const WeightedTree& tree, const std::string& name,
                       bool needs_root, int max_vertices) {
   tree.Validate(name);
   if (needs_root && !tree.Root()) {
-    throw std::invalid_argument(name + ": the mode roots this tree, but it has "
-                                       "no root");
+    throw std::invalid_argument(name +
+                                ": the mode roots this tree, but it has "
+                                "no root");
   }
   if (tree.NumVertices() > max_vertices) {
     throw std::invalid_argument(
@@ -335,8 +336,8 @@ double ReferenceDistance(const WeightedTree& pattern_tree,
   const IndexedTree pattern =
       ToIndexed(pattern_tree, "pattern", RootsPattern(mode),
                 kReferenceMaxPatternVertices);
-  const IndexedTree data = ToIndexed(data_tree, "data", RootsData(mode),
-                                     kReferenceMaxDataVertices);
+  const IndexedTree data =
+      ToIndexed(data_tree, "data", RootsData(mode), kReferenceMaxDataVertices);
   const auto buckets = PatternKernels(pattern, cost);
 
   // Deleting all of P and cutting D to one vertex (its root, when rooted)
@@ -359,7 +360,8 @@ double ReferenceDistance(const WeightedTree& pattern_tree,
     if (!IsConnected(data, mask)) continue;
     inside.clear();
     for (const IndexedEdge& edge : data.edges) {
-      if ((mask >> edge.a) & 1u && (mask >> edge.b) & 1u) inside.push_back(edge);
+      if ((mask >> edge.a) & 1u && (mask >> edge.b) & 1u)
+        inside.push_back(edge);
     }
     for (int v = 0; v < n; ++v) in_set[v] = (mask >> v) & 1u;
     const int m = static_cast<int>(inside.size());

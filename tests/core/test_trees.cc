@@ -50,8 +50,7 @@ int LargestId(const WeightedTree& tree) {
 
 /// A copy of `tree` whose edge `e` is replaced by the edges (u, x) and
 /// (x, v), of weights t * w and (1 - t) * w, x a new vertex `new_id`.
-WeightedTree Subdivide(const WeightedTree& tree, int e, int new_id,
-                       double t) {
+WeightedTree Subdivide(const WeightedTree& tree, int e, int new_id, double t) {
   WeightedTree out;
   for (const TreeVertex& vertex : tree.Vertices()) {
     out.AddVertex(vertex.id, vertex.label, vertex.position);
@@ -68,6 +67,26 @@ WeightedTree Subdivide(const WeightedTree& tree, int e, int new_id,
     out.AddEdge(new_id, edge.v, edge.weight - first);
   }
   out.SetRoot(tree.Root());
+  return out;
+}
+
+/// A copy of `tree` with edge `e` contracted: its end `v` disappears and
+/// v's other edges move to its end `u` (which takes the root if v had it).
+WeightedTree Contract(const WeightedTree& tree, int e) {
+  const int u = tree.Edge(e).u;
+  const int v = tree.Edge(e).v;
+  WeightedTree out;
+  for (const TreeVertex& vertex : tree.Vertices()) {
+    if (vertex.id != v) out.AddVertex(vertex.id, vertex.label, vertex.position);
+  }
+  for (int i = 0; i < tree.NumEdges(); ++i) {
+    if (i == e) continue;
+    TreeEdge edge = tree.Edge(i);
+    if (edge.u == v) edge.u = u;
+    if (edge.v == v) edge.v = u;
+    out.AddEdge(edge.u, edge.v, edge.weight);
+  }
+  if (tree.Root()) out.SetRoot(*tree.Root() == v ? u : *tree.Root());
   return out;
 }
 
@@ -111,7 +130,8 @@ WeightedTree ChainTree(int num_vertices, int num_branches, int max_degree,
   // Long chains: give the core edges room before they are cut into pieces.
   if (tree.NumEdges() > 0) {
     WeightedTree longer;
-    for (const TreeVertex& vertex : tree.Vertices()) longer.AddVertex(vertex.id);
+    for (const TreeVertex& vertex : tree.Vertices())
+      longer.AddVertex(vertex.id);
     for (const TreeEdge& edge : tree.Edges()) {
       longer.AddEdge(edge.u, edge.v, edge.weight * UniformInt(1, 3, rng));
     }
@@ -128,14 +148,19 @@ WeightedTree ChainTree(int num_vertices, int num_branches, int max_degree,
 WeightedTree NoisyCopy(const WeightedTree& pattern,
                        const NoisyCopyOptions& options, std::mt19937* rng) {
   WeightedTree tree = pattern;
-  const int budget =
-      std::min(options.max_changes, options.max_vertices - pattern.NumVertices());
+  const int budget = std::min(options.max_changes,
+                              options.max_vertices - pattern.NumVertices());
   const int changes = budget > 0 ? UniformInt(0, budget, rng) : 0;
   const double total = options.subdivide_weight + options.branch_weight +
-                       options.split_weight;
+                       options.split_weight + options.contract_weight;
   for (int change = 0; change < changes; ++change) {
     const int new_id = LargestId(tree) + 1;
     double pick = Uniform(0.0, total, rng);
+    if (pick >= total - options.contract_weight) {
+      if (tree.NumEdges() > 0)
+        tree = Contract(tree, UniformInt(0, tree.NumEdges() - 1, rng));
+      continue;
+    }
     const std::vector<int> degree = Degrees(tree);
     std::vector<int> splittable;
     for (int v = 0; v < tree.NumVertices(); ++v) {
@@ -143,7 +168,8 @@ WeightedTree NoisyCopy(const WeightedTree& pattern,
     }
     if (pick >= options.subdivide_weight + options.branch_weight &&
         splittable.empty()) {
-      pick = Uniform(0.0, options.subdivide_weight + options.branch_weight, rng);
+      pick =
+          Uniform(0.0, options.subdivide_weight + options.branch_weight, rng);
     }
     if (pick < options.subdivide_weight) {
       if (tree.NumEdges() == 0) continue;
@@ -153,9 +179,8 @@ WeightedTree NoisyCopy(const WeightedTree& pattern,
     } else if (pick < options.subdivide_weight + options.branch_weight) {
       // A spur, hung on a vertex or (when a vertex budget is left) on a new
       // vertex in the middle of an edge.
-      const double spur = Chance(0.1, rng)
-                              ? 0.0
-                              : Uniform(0.0, options.short_weight, rng);
+      const double spur =
+          Chance(0.1, rng) ? 0.0 : Uniform(0.0, options.short_weight, rng);
       if (tree.NumEdges() > 0 && change + 1 < changes && Chance(0.5, rng)) {
         const int e = UniformInt(0, tree.NumEdges() - 1, rng);
         tree = Subdivide(tree, e, new_id, Uniform(0.05, 0.95, rng));
@@ -196,9 +221,8 @@ WeightedTree NoisyCopy(const WeightedTree& pattern,
         }
         out.AddEdge(edge.u, edge.v, edge.weight);
       }
-      const double bridge = Chance(0.1, rng)
-                                ? 0.0
-                                : Uniform(0.0, options.short_weight, rng);
+      const double bridge =
+          Chance(0.1, rng) ? 0.0 : Uniform(0.0, options.short_weight, rng);
       out.AddEdge(v_id, new_id, bridge);
       out.SetRoot(tree.Root());
       tree = out;
@@ -210,8 +234,7 @@ WeightedTree NoisyCopy(const WeightedTree& pattern,
       out.AddVertex(vertex.id, vertex.label, vertex.position);
     }
     for (const TreeEdge& edge : tree.Edges()) {
-      const double factor =
-          1.0 + Uniform(-options.jitter, options.jitter, rng);
+      const double factor = 1.0 + Uniform(-options.jitter, options.jitter, rng);
       out.AddEdge(edge.u, edge.v, std::max(0.0, edge.weight * factor));
     }
     out.SetRoot(tree.Root());
@@ -224,7 +247,7 @@ WeightedTree ShuffleIds(const WeightedTree& tree, std::mt19937* rng) {
   std::set<int> used;
   std::vector<int> new_ids;
   while (static_cast<int>(new_ids.size()) < tree.NumVertices()) {
-    const int id = UniformInt(-20, 99, rng);
+    const int id = UniformInt(-20, 99 + 10 * tree.NumVertices(), rng);
     if (used.insert(id).second) new_ids.push_back(id);
   }
   std::vector<int> order(tree.NumVertices());

@@ -51,9 +51,12 @@ struct NoisyCopyOptions {
   double subdivide_weight = 1.0;  ///< split an edge into two summing to it
   double branch_weight = 1.0;     ///< hang a short spurious branch somewhere
   double split_weight = 1.0;      ///< split a degree >= 4 vertex in two
+  /// Contract an edge (its ends become one vertex, which a later split may
+  /// regroup differently); removes a vertex.
+  double contract_weight = 0.0;
   /// Largest weight of a spurious branch or of the bridge of a split.
   double short_weight = 0.15;
-  /// Each weight w becomes max(0, w * (1 + u) ) with u uniform in
+  /// Each weight w becomes max(0, w * (1 + u)) with u uniform in
   /// [-jitter, jitter]; 0 leaves the weights exact.
   double jitter = 0.1;
 };
@@ -61,9 +64,10 @@ struct NoisyCopyOptions {
 /// A data tree that looks like `pattern` seen through a skeletoniser:
 /// subdivided edges, spurious short branches (on vertices or in the middle
 /// of edges), degree >= 4 vertices split into two vertices of degree >= 3
-/// joined by a short bridge, jittered weights. Pattern vertices keep their
-/// ids, new vertices get ids above the largest. When the pattern has a
-/// root, the copy is rooted at the same id (the image of the pattern root).
+/// joined by a short bridge, contracted edges, jittered weights. Pattern
+/// vertices keep their ids, new vertices get ids above the largest. When the
+/// pattern has a root, the copy is rooted at the same id (the image of the
+/// pattern root).
 WeightedTree NoisyCopy(const WeightedTree& pattern,
                        const NoisyCopyOptions& options, std::mt19937* rng);
 

@@ -33,8 +33,8 @@ WeightedTree SmallTree() {
   std::string why;
   if (tree.Check(&why)) return ::testing::AssertionFailure() << "accepted";
   if (why.find(part) == std::string::npos) {
-    return ::testing::AssertionFailure() << "reason \"" << why
-                                         << "\" lacks \"" << part << "\"";
+    return ::testing::AssertionFailure()
+           << "reason \"" << why << "\" lacks \"" << part << "\"";
   }
   try {
     tree.Validate("trees/bad.json");
@@ -104,7 +104,8 @@ TEST(WeightedTreeTest, RejectsNonFiniteWeights) {
     tree.AddVertex(1);
     tree.AddVertex(2);
     tree.AddEdge(1, 2, weight);
-    EXPECT_TRUE(RejectedWith(tree, "edge 0 (1, 2) has a weight that is not finite"))
+    EXPECT_TRUE(
+        RejectedWith(tree, "edge 0 (1, 2) has a weight that is not finite"))
         << weight;
   }
 }
@@ -123,7 +124,8 @@ TEST(WeightedTreeTest, RejectsDuplicateEdgeInEitherOrder) {
   EXPECT_TRUE(RejectedWith(same, "edge 3 (10, 20) duplicates an earlier edge"));
   WeightedTree reversed = SmallTree();
   reversed.AddEdge(20, 10, 0.7);
-  EXPECT_TRUE(RejectedWith(reversed, "edge 3 (20, 10) duplicates an earlier edge"));
+  EXPECT_TRUE(
+      RejectedWith(reversed, "edge 3 (20, 10) duplicates an earlier edge"));
 }
 
 TEST(WeightedTreeTest, RejectsCycle) {

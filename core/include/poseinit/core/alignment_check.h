@@ -20,8 +20,11 @@ namespace poseinit {
 /// pattern edge to the ends of its data edge; in the rooted modes, the roots
 /// are the trees' own. Does not check optimality.
 ///
-/// Returns false with the first failure in `*why` (if not null); never
-/// throws for a bad certificate (trees that are not trees do throw).
+/// Returns false with the first failure, in the order above, in `*why` (if
+/// not null; left untouched on success). The reason names the offending
+/// element, e.g. "deleted data edge (7, 12) is not inside the kept set".
+/// Never throws for a bad certificate, however garbled (trees that are not
+/// trees do throw std::invalid_argument, as WeightedTree::Validate).
 bool CheckAlignment(const WeightedTree& pattern, const WeightedTree& data,
                     const Alignment& alignment, std::string* why = nullptr);
 

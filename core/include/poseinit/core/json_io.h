@@ -12,10 +12,15 @@ namespace poseinit {
 ///   {"schema_version": 1, "root": 1,            // root optional
 ///    "vertices": [{"id": 0, "label": "head", "position": [x, y, z]}, ...],
 ///    "edges": [{"u": 0, "v": 1, "weight": 0.3}, ...]}
-/// "label" and "position" are optional; unknown keys are ignored.
-/// Parses and validates (WeightedTree::Validate); throws
-/// std::invalid_argument("<source>: <problem>") on malformed JSON, missing
-/// or mistyped fields, or a graph that is not a tree.
+/// "label" and "position" are optional (null counts as absent); unknown keys
+/// are ignored. A missing "schema_version" is read as 1; any other value is
+/// refused. Ids must be integers that fit an int; weights and coordinates
+/// finite numbers (a literal too large for a double, like 1e400, is
+/// refused). Parses and validates (WeightedTree::Validate); throws
+/// std::invalid_argument("<source>: <problem>") on malformed JSON (with
+/// nlohmann's line and column), missing or mistyped fields (named by path,
+/// e.g. "edges[2] (0, 5) weight is not a number"), or a graph that is not a
+/// tree.
 WeightedTree ParseTreeJson(const std::string& text, const std::string& source);
 /// Reads and parses a file; a missing or unreadable file throws too.
 WeightedTree ReadTreeJson(const std::string& path);
@@ -24,8 +29,10 @@ std::string TreeToJson(const WeightedTree& tree, int indent = 2);
 
 /// The certificate JSON of the spec.
 std::string AlignmentToJson(const Alignment& alignment, int indent = 2);
-/// Parses a certificate; throws std::invalid_argument naming `source` and
-/// the field on malformed input.
+/// Parses a certificate; every field of the spec is required (a missing
+/// "schema_version" is read as 1). Throws std::invalid_argument naming
+/// `source` and the field on malformed input. Only the form is checked
+/// here; CheckAlignment judges the content against the two trees.
 Alignment ParseAlignmentJson(const std::string& text, const std::string& source);
 
 /// Whole file as a string; throws std::invalid_argument("<path>: cannot

@@ -34,7 +34,8 @@ struct RandomTreeOptions {
   /// Edge weights are uniform in [min_weight, max_weight] (0 <= min <= max).
   double min_weight = 0.1;
   double max_weight = 1.0;
-  /// Rejection sampling gives up (throws) after this many draws.
+  /// Gives up (throws) after this many draws that miss the required_degree
+  /// rule.
   int max_attempts = 1000000;
 
   /// True when the options are consistent; otherwise false, with the
@@ -43,10 +44,14 @@ struct RandomTreeOptions {
 };
 
 /// A random tree, uniform among the labelled trees on
-/// options.num_vertices vertices that satisfy the degree constraints:
-/// Pruefer sequences are drawn uniformly and rejected until the decoded tree
-/// honours max_degree and required_degree / required_count. Edge weights
-/// are independent and uniform in [min_weight, max_weight]. No root is set.
+/// options.num_vertices vertices that satisfy the degree constraints
+/// (exactly so up to double rounding): a Pruefer sequence is drawn
+/// uniformly among those whose trees have degree <= max_degree (vertex
+/// counts by dynamic programming, then a random arrangement), and drawn
+/// again until the required_degree / required_count rule holds. Edge
+/// weights are independent and uniform in [min_weight, max_weight]. Vertex
+/// ids are 0 .. num_vertices-1 and, the labelling being uniform, carry no
+/// information about the shape. No root is set.
 ///
 /// Deterministic for a given state of `rng` on every platform: integers and
 /// reals are derived from the raw 32-bit outputs of std::mt19937 (not from
