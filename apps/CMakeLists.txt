@@ -4,5 +4,9 @@ add_executable(poseinit
   run_align.cc
   run_bench.cc
   run_body.cc
+  run_render.cc
+  run_rig.cc
+  run_synth.cc
 )
-target_link_libraries(poseinit PRIVATE poseinit::pipeline poseinit::core CLI11::CLI11)
+target_link_libraries(poseinit PRIVATE poseinit::pipeline poseinit::visualhull poseinit::core CLI11::CLI11
+  nlohmann_json::nlohmann_json)

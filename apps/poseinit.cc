@@ -24,6 +24,11 @@ const std::vector<Command>& Commands() {
        "certificate JSON"},
       {"body", &poseinit::RunBody,
        "write the 7-vertex body model as tree JSON"},
+      {"synth", &poseinit::RunSynth,
+       "generate a synthetic human mesh in a pose, with ground truth"},
+      {"rig", &poseinit::RunRig, "write a ring of cameras (camera set YAML)"},
+      {"render", &poseinit::RunRender,
+       "render a mesh's silhouettes through a camera set"},
       {"bench", &poseinit::RunBench,
        "benchmarks: 'bench align' (the paper's Fig. 3)"},
   };

@@ -10,6 +10,8 @@
 #include "commands.h"
 #include "poseinit/core/alignment.h"
 #include "poseinit/pipeline/bench_align.h"
+#include "poseinit/pipeline/bench_render.h"
+#include "poseinit/pipeline/bench_synth.h"
 
 namespace poseinit {
 namespace {
@@ -23,6 +25,8 @@ constexpr Benchmark kBenchmarks[] = {
     {"align",
      "alignments per second against data-tree size, four modes (the paper's "
      "Sect. 5.2 and Fig. 3)"},
+    {"render", "8 silhouettes of 640x480 from a 50k-triangle subject"},
+    {"synth", "generating synthetic subjects in every named pose"},
 };
 
 void PrintBenchmarks(std::ostream& out) {
@@ -118,6 +122,46 @@ int RunBench(int argc, char** argv) {
   align->add_option("--plot", png_path,
                     "PNG of the plot (default: OUT/bench_align.png)");
 
+  BenchRenderOptions render_options;
+  bool render_json = false;
+  CLI::App* render = app.add_subcommand(
+      "render",
+      "Milliseconds per RenderSilhouettes call (all views, in parallel): a "
+      "generated 50k-triangle figure (or --mesh) seen by a ring of cameras.");
+  render->add_option("--faces", render_options.target_faces,
+                     "triangles of the generated figure")
+      ->capture_default_str();
+  render->add_option("--mesh", render_options.mesh_path,
+                     "time this mesh instead (OBJ, OFF, PLY, STL)");
+  render->add_option("--views", render_options.num_cameras, "cameras in the ring")
+      ->capture_default_str();
+  render->add_option("--repeat", render_options.repeat, "timed calls")
+      ->capture_default_str();
+  render->add_option("--threads", render_options.render.num_threads,
+                     "render threads (0: one per core)")
+      ->capture_default_str();
+  render->add_flag("--json", render_json, "print one JSON object");
+
+  BenchSynthOptions synth_options;
+  bool synth_json = false;
+  std::vector<std::string> synth_poses;
+  CLI::App* synth = app.add_subcommand(
+      "synth",
+      "Milliseconds to generate a synthetic subject (pose and closed mesh), "
+      "for every named pose and some random ones, single thread.");
+  synth->add_option("--poses", synth_poses,
+                    "comma-separated poses (default: every named pose and "
+                    "random)")
+      ->delimiter(',');
+  synth->add_option("--seed", synth_options.seed, "first seed of 'random'")
+      ->capture_default_str();
+  synth->add_option("--random", synth_options.random_seeds,
+                    "random subjects timed")
+      ->capture_default_str();
+  synth->add_option("--repeat", synth_options.repeat, "timed runs per subject")
+      ->capture_default_str();
+  synth->add_flag("--json", synth_json, "print one JSON object");
+
   if (argc >= 2 && argv[1][0] != '-') {
     const std::string name = argv[1];
     bool known = false;
@@ -135,6 +179,19 @@ int RunBench(int argc, char** argv) {
   } catch (const CLI::ParseError& error) {
     const int code = app.exit(error);
     return code == 0 ? 0 : 2;
+  }
+  if (render->parsed()) {
+    const BenchRenderResult result = RunBenchRender(render_options);
+    std::cout << (render_json ? BenchRenderJson(result) + "\n"
+                              : BenchRenderReport(result));
+    return 0;
+  }
+  if (synth->parsed()) {
+    if (!synth_poses.empty()) synth_options.poses = synth_poses;
+    const BenchSynthResult result = RunBenchSynth(synth_options);
+    std::cout << (synth_json ? BenchSynthJson(result) + "\n"
+                             : BenchSynthTable(result));
+    return 0;
   }
   if (!align->parsed()) {
     PrintBenchmarks(std::cout);

@@ -12,6 +12,21 @@ target_link_libraries(core_tests PRIVATE poseinit::core GTest::gtest GTest::gtes
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
 if(NOT POSEINIT_CORE_ONLY)
+  add_executable(visualhull_tests
+    visualhull/camera_test.cc
+    visualhull/mesh_test.cc
+    visualhull/render_test.cc
+    visualhull/rig_test.cc
+    visualhull/surface_test.cc
+    visualhull/synthetic_human_test.cc
+  )
+  target_link_libraries(visualhull_tests PRIVATE poseinit::visualhull
+    ${OpenCV_LIBS} OpenMeshCore GTest::gtest GTest::gtest_main)
+  target_include_directories(visualhull_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(visualhull_tests PRIVATE
+    POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}")
+  gtest_discover_tests(visualhull_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(pipeline_tests pipeline/bench_align_test.cc)
   target_link_libraries(pipeline_tests PRIVATE poseinit::pipeline poseinit::core
     nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)

@@ -1,0 +1,71 @@
+// Copyright poseinit authors. Binary silhouette images and their PNG files.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace poseinit {
+
+/// A binary image: `pixels` is height rows of width values, row-major from
+/// the top-left pixel, each 0 (background) or 255 (foreground). Pixel (x, y)
+/// is the one whose centre is at image coordinates (x, y), as in Camera.
+struct Mask {
+  /// Size in pixels.
+  int width = 0;
+  int height = 0;
+  /// width * height values, 0 or 255, row after row.
+  std::vector<uint8_t> pixels;
+
+  /// An empty (0 by 0) mask.
+  Mask() = default;
+  /// A width by height mask, all background.
+  Mask(int width, int height)
+      : width(width),
+        height(height),
+        pixels(static_cast<size_t>(width > 0 ? width : 0) *
+                   static_cast<size_t>(height > 0 ? height : 0),
+               0) {}
+
+  /// True when (x, y) is inside the image.
+  bool Contains(int x, int y) const {
+    return x >= 0 && y >= 0 && x < width && y < height;
+  }
+  /// The value of pixel (x, y) (0 or 255); (x, y) must be inside.
+  uint8_t At(int x, int y) const {
+    return pixels[static_cast<size_t>(y) * width + x];
+  }
+  /// True when pixel (x, y) is foreground; false outside the image.
+  bool IsForeground(int x, int y) const { return Contains(x, y) && At(x, y); }
+  /// Sets pixel (x, y), which must be inside, to foreground or background.
+  void Set(int x, int y, bool foreground) {
+    pixels[static_cast<size_t>(y) * width + x] = foreground ? 255 : 0;
+  }
+  /// Number of foreground pixels.
+  int64_t CountForeground() const;
+};
+
+/// How ReadMask turns an image into a mask.
+struct MaskReadOptions {
+  /// A pixel is foreground when its value is greater than this (0..255; for
+  /// 16-bit images compared against threshold * 257). Colour images use
+  /// their largest channel; an alpha channel is ignored. The default 0 makes
+  /// every non-zero pixel foreground.
+  int threshold = 0;
+
+  /// False, with the reason, unless 0 <= threshold <= 254.
+  bool Check(std::string* why = nullptr) const;
+};
+
+/// Reads a silhouette image (any format OpenCV reads; PNG in practice).
+/// Throws std::invalid_argument("<path>: <problem>") when the file is
+/// missing or is not an image, and when the options fail Check().
+Mask ReadMask(const std::string& path, const MaskReadOptions& options = {});
+
+/// Writes the mask as an 8-bit greyscale PNG (0 and 255). Throws
+/// std::invalid_argument naming the path when the mask is empty or
+/// inconsistent (pixels.size() != width * height) or the file cannot be
+/// written.
+void WriteMask(const std::string& path, const Mask& mask);
+
+}  // namespace poseinit

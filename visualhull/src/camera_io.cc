@@ -1,0 +1,725 @@
+// Copyright poseinit authors.
+#include "poseinit/visualhull/camera_io.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace poseinit {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kSchemaVersion = 1;
+// A skew that moves no pixel of the image by more than this is dropped.
+constexpr double kMaxSkewPixels = 0.01;
+
+// ---------------------------------------------------------------------------
+// Messages.
+
+// "camera #3 (cam03)" or "camera #3".
+std::string CameraLabel(size_t index, const std::string& name) {
+  std::string label = "camera #" + std::to_string(index);
+  if (!name.empty()) label += " (" + name + ")";
+  return label;
+}
+
+[[noreturn]] void Fail(const std::string& path, const std::string& problem) {
+  throw std::invalid_argument(path + ": " + problem);
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Throws unless the file exists and is a regular file.
+void RequireFile(const std::string& path) {
+  std::error_code error;
+  if (!fs::exists(path, error)) Fail(path, "file not found");
+  if (!fs::is_regular_file(path, error)) Fail(path, "not a regular file");
+}
+
+std::string BaseDir(const std::string& path) {
+  return fs::path(path).parent_path().string();
+}
+
+// Throws "<path>: <where>: <why>" unless the camera passes Check().
+void CheckCamera(const Camera& camera, const std::string& path,
+                 const std::string& where) {
+  std::string why;
+  if (!camera.Check(&why)) Fail(path, where + ": " + why);
+}
+
+// A matrix that fails Camera::Check's rotation test (1e-6) but is a rotation
+// to within kSnapTolerance (as in files that print R with few digits, e.g.
+// Middlebury's dino, 1.4e-6) is replaced by the nearest rotation; one that
+// fails by more is left for Camera::Check to reject.
+constexpr double kSnapTolerance = 1e-4;
+
+void SnapRotation(Eigen::Matrix3d* r) {
+  if (!r->allFinite()) return;
+  const double error = (r->transpose() * *r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double det = r->determinant();
+  if (error <= 1e-6 && std::abs(det - 1) <= 1e-6) return;
+  if (error > kSnapTolerance || std::abs(det - 1) > 3 * kSnapTolerance) return;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(*r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  *r = svd.matrixU() * svd.matrixV().transpose();
+}
+
+// ---------------------------------------------------------------------------
+// Text parsing (Middlebury and projection matrices).
+
+struct TextLine {
+  int number = 0;  // 1-based
+  std::vector<std::string> tokens;
+};
+
+// The lines of the file that hold something, split at white space; with
+// `comments`, without the lines whose first non-blank character is '#'.
+std::vector<TextLine> ReadTokenLines(const std::string& path, bool comments) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open the file");
+  std::vector<TextLine> lines;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    std::istringstream words(line);
+    TextLine text{number, {}};
+    std::string word;
+    while (words >> word) text.tokens.push_back(word);
+    if (text.tokens.empty()) continue;
+    if (comments && text.tokens[0][0] == '#') continue;
+    lines.push_back(std::move(text));
+  }
+  if (in.bad()) Fail(path, "read error");
+  return lines;
+}
+
+bool ParseDouble(const std::string& token, double* value) {
+  if (token.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(token.c_str(), &end);
+  if (end != token.c_str() + token.size() || errno == ERANGE || !std::isfinite(v)) {
+    return false;
+  }
+  *value = v;
+  return true;
+}
+
+bool ParseInt(const std::string& token, int* value) {
+  if (token.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(token.c_str(), &end, 10);
+  if (end != token.c_str() + token.size() || errno == ERANGE || v < -2147483647L ||
+      v > 2147483647L) {
+    return false;
+  }
+  *value = static_cast<int>(v);
+  return true;
+}
+
+// The number at tokens[index]; `what` names it in the message.
+double NumberAt(const TextLine& line, size_t index, const std::string& path,
+                const std::string& where, const std::string& what) {
+  double value = 0;
+  if (!ParseDouble(line.tokens[index], &value)) {
+    Fail(path, where + ", line " + std::to_string(line.number) + ": " + what +
+                   " '" + line.tokens[index] + "' is not a finite number");
+  }
+  return value;
+}
+
+// Width and height of an image file: from the header of a PNG, otherwise by
+// decoding it with OpenCV.
+void ImageSize(const std::string& image_path, const std::string& path,
+               const std::string& where, int* width, int* height) {
+  std::error_code error;
+  if (!fs::is_regular_file(image_path, error)) {
+    Fail(path, where + ": image " + image_path + " not found");
+  }
+  std::ifstream in(image_path, std::ios::binary);
+  unsigned char header[24] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() == static_cast<std::streamsize>(sizeof(header)) &&
+      std::equal(kPng, kPng + 8, header) &&
+      std::equal(header + 12, header + 16, reinterpret_cast<const unsigned char*>("IHDR"))) {
+    const auto be32 = [&header](int at) {
+      return (static_cast<uint32_t>(header[at]) << 24) |
+             (static_cast<uint32_t>(header[at + 1]) << 16) |
+             (static_cast<uint32_t>(header[at + 2]) << 8) |
+             static_cast<uint32_t>(header[at + 3]);
+    };
+    const uint32_t w = be32(16), h = be32(20);
+    if (w == 0 || h == 0 || w > 1000000 || h > 1000000) {
+      Fail(path, where + ": image " + image_path + " has a bad PNG header (size " +
+                     std::to_string(w) + "x" + std::to_string(h) + ")");
+    }
+    *width = static_cast<int>(w);
+    *height = static_cast<int>(h);
+    return;
+  }
+  cv::Mat image;
+  try {
+    image = cv::imread(image_path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    Fail(path, where + ": image " + image_path + " cannot be read: " + e.msg);
+  }
+  if (image.empty()) {
+    Fail(path, where + ": image " + image_path + " cannot be read as an image");
+  }
+  *width = image.cols;
+  *height = image.rows;
+}
+
+// ---------------------------------------------------------------------------
+// Projection matrices.
+
+// Throws when the skew of `k` (upper triangular, k(2,2) = 1) would move some
+// pixel of a width x height image by more than kMaxSkewPixels if dropped.
+void CheckSkew(const Eigen::Matrix3d& k, int height) {
+  const double skew = k(0, 1);
+  if (skew == 0) return;
+  const double cy = k(1, 2), fy = k(1, 1);
+  const double max_y = std::max(std::abs(-0.5 - cy), std::abs(height - 0.5 - cy)) / fy;
+  const double shift = std::abs(skew) * std::max(max_y, 1e-3);
+  if (!(shift <= kMaxSkewPixels)) {
+    std::ostringstream message;
+    message << "K has a skew of " << skew << " (it would move pixels by up to "
+            << shift << " px; poseinit cameras have none and drop a skew only "
+            << "below " << kMaxSkewPixels << " px)";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+// Camera from an intrinsic matrix (upper triangular, any positive scale),
+// rotation and translation; throws std::invalid_argument (no file name).
+Camera CameraFromKRt(Eigen::Matrix3d k, const Eigen::Matrix3d& r,
+                     const Eigen::Vector3d& t, int width, int height) {
+  const double scale = std::max(k.cwiseAbs().maxCoeff(), 1e-300);
+  if (std::abs(k(1, 0)) > 1e-12 * scale || std::abs(k(2, 0)) > 1e-12 * scale ||
+      std::abs(k(2, 1)) > 1e-12 * scale) {
+    throw std::invalid_argument("K is not upper triangular (k21 k31 k32 must be 0)");
+  }
+  if (!(k(2, 2) > 0)) throw std::invalid_argument("K has k33 <= 0");
+  k /= k(2, 2);
+  CheckSkew(k, height);
+  Camera camera;
+  camera.width = width;
+  camera.height = height;
+  camera.fx = k(0, 0);
+  camera.fy = k(1, 1);
+  camera.cx = k(0, 2);
+  camera.cy = k(1, 2);
+  camera.camera_from_world_rotation = r;
+  SnapRotation(&camera.camera_from_world_rotation);
+  camera.camera_from_world_translation = t;
+  return camera;
+}
+
+// ---------------------------------------------------------------------------
+// YAML (cv::FileStorage).
+
+// Everything one camera's YAML entry fails with; prefixed by the reader.
+struct NodeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+cv::FileNode Required(const cv::FileNode& map, const std::string& key) {
+  cv::FileNode node = map[key];
+  if (node.isNone()) throw NodeError(key + ": missing");
+  return node;
+}
+
+double ReadReal(const cv::FileNode& node, const std::string& key) {
+  if (!node.isInt() && !node.isReal()) throw NodeError(key + ": not a number");
+  const double value = static_cast<double>(node);
+  if (!std::isfinite(value)) throw NodeError(key + ": not finite");
+  return value;
+}
+
+int ReadInt(const cv::FileNode& node, const std::string& key) {
+  if (!node.isInt()) throw NodeError(key + ": not an integer");
+  return static_cast<int>(node);
+}
+
+std::string ReadString(const cv::FileNode& node, const std::string& key) {
+  if (!node.isString()) throw NodeError(key + ": not a string");
+  return static_cast<std::string>(node);
+}
+
+// A rows x cols matrix: an opencv-matrix of that shape, or a flat sequence of
+// rows * cols numbers (row-major). A vector (cols == 1) may also be 1 x rows.
+Eigen::MatrixXd ReadMatrix(const cv::FileNode& node, const std::string& key, int rows,
+                           int cols) {
+  const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
+  Eigen::MatrixXd result(rows, cols);
+  if (node.isSeq()) {
+    if (static_cast<int>(node.size()) != rows * cols) {
+      throw NodeError(key + ": a sequence of " + std::to_string(node.size()) +
+                      " numbers, expected " + std::to_string(rows * cols) + " (" + shape +
+                      ")");
+    }
+    for (int i = 0; i < rows * cols; ++i) {
+      result(i / cols, i % cols) = ReadReal(node[i], key + "[" + std::to_string(i) + "]");
+    }
+    return result;
+  }
+  if (!node.isMap()) {
+    throw NodeError(key + ": not a matrix (an opencv-matrix or a sequence of numbers)");
+  }
+  cv::Mat mat;
+  cv::read(node, mat);
+  if (mat.empty() && rows * cols > 0) {
+    throw NodeError(key + ": not a matrix (an opencv-matrix or a sequence of numbers)");
+  }
+  const bool vector_ok = cols == 1 && mat.rows == 1 && mat.cols == rows;
+  if (!((mat.rows == rows && mat.cols == cols) || vector_ok) || mat.channels() != 1) {
+    throw NodeError(key + ": a " + std::to_string(mat.rows) + "x" +
+                    std::to_string(mat.cols) + " matrix, expected " + shape);
+  }
+  cv::Mat doubles;
+  mat.convertTo(doubles, CV_64F);
+  for (int i = 0; i < rows * cols; ++i) {
+    const double value = doubles.at<double>(i / doubles.cols, i % doubles.cols);
+    if (!std::isfinite(value)) throw NodeError(key + ": not finite");
+    result(i / cols, i % cols) = value;
+  }
+  return result;
+}
+
+// The distortion: absent, a sequence of numbers, or an opencv-matrix with one
+// row or one column.
+std::vector<double> ReadDistortion(const cv::FileNode& node) {
+  std::vector<double> distortion;
+  // XML cannot tell an empty sequence from an empty string, nor one of one
+  // number from a number.
+  if (node.isNone() || (node.isString() && static_cast<std::string>(node).empty())) {
+    return distortion;
+  }
+  if (node.isInt() || node.isReal()) {
+    distortion.push_back(ReadReal(node, "distortion"));
+    return distortion;
+  }
+  if (node.isSeq()) {
+    for (size_t i = 0; i < node.size(); ++i) {
+      distortion.push_back(ReadReal(node[static_cast<int>(i)],
+                                    "distortion[" + std::to_string(i) + "]"));
+    }
+    return distortion;
+  }
+  if (!node.isMap()) {
+    throw NodeError("distortion: not a sequence of numbers or an opencv-matrix");
+  }
+  cv::Mat mat;
+  cv::read(node, mat);
+  if (mat.empty()) return distortion;
+  if ((mat.rows != 1 && mat.cols != 1) || mat.channels() != 1) {
+    throw NodeError("distortion: a " + std::to_string(mat.rows) + "x" +
+                    std::to_string(mat.cols) + " matrix, expected one row");
+  }
+  cv::Mat doubles;
+  mat.convertTo(doubles, CV_64F);
+  for (size_t i = 0; i < doubles.total(); ++i) {
+    distortion.push_back(doubles.at<double>(static_cast<int>(i)));
+  }
+  return distortion;
+}
+
+Camera ReadYamlCamera(const cv::FileNode& node) {
+  if (!node.isMap()) throw NodeError("not a map of name, image, width, ...");
+  Camera camera;
+  const cv::FileNode name = node["name"];
+  if (!name.isNone()) camera.name = ReadString(name, "name");
+  const cv::FileNode image = node["image"];
+  if (!image.isNone()) camera.image = ReadString(image, "image");
+  camera.width = ReadInt(Required(node, "width"), "width");
+  camera.height = ReadInt(Required(node, "height"), "height");
+  const Eigen::MatrixXd k = ReadMatrix(Required(node, "K"), "K", 3, 3);
+  if (k(0, 1) != 0 || k(1, 0) != 0 || k(2, 0) != 0 || k(2, 1) != 0 || k(2, 2) != 1) {
+    throw NodeError("K: must be [fx 0 cx; 0 fy cy; 0 0 1]");
+  }
+  camera.fx = k(0, 0);
+  camera.fy = k(1, 1);
+  camera.cx = k(0, 2);
+  camera.cy = k(1, 2);
+  camera.distortion = ReadDistortion(node["distortion"]);
+  camera.camera_from_world_rotation = ReadMatrix(Required(node, "R"), "R", 3, 3);
+  SnapRotation(&camera.camera_from_world_rotation);
+  camera.camera_from_world_translation = ReadMatrix(Required(node, "t"), "t", 3, 1);
+  return camera;
+}
+
+CameraSet ReadYaml(const std::string& path) {
+  cv::FileStorage storage;
+  try {
+    storage.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    Fail(path, "malformed camera file: " + e.msg);
+  }
+  if (!storage.isOpened()) Fail(path, "cannot open or parse the camera file");
+  CameraSet set;
+  set.base_dir = BaseDir(path);
+  try {
+    const cv::FileNode root = storage.root();
+    if (!root.isMap()) Fail(path, "malformed camera file: the top level is not a map");
+    const cv::FileNode version = storage["schema_version"];
+    if (version.isNone()) {
+      Fail(path, "schema_version: missing (expected " + std::to_string(kSchemaVersion) + ")");
+    }
+    if (!version.isInt() || static_cast<int>(version) != kSchemaVersion) {
+      Fail(path, "schema_version: unsupported (expected " + std::to_string(kSchemaVersion) +
+                     ")");
+    }
+    const cv::FileNode up = storage["up"];
+    if (!up.isNone()) {
+      try {
+        const Eigen::Vector3d u = ReadMatrix(up, "up", 3, 1);
+        if (!(u.norm() > 0)) throw NodeError("up: the zero vector");
+        set.up = u;
+      } catch (const NodeError& e) {
+        Fail(path, e.what());
+      }
+    }
+    const cv::FileNode cameras = storage["cameras"];
+    if (cameras.isNone()) Fail(path, "cameras: missing");
+    if (!cameras.isSeq()) Fail(path, "cameras: not a sequence");
+    if (cameras.size() == 0) Fail(path, "cameras: empty");
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      const cv::FileNode node = cameras[static_cast<int>(i)];
+      std::string name;
+      if (node.isMap() && node["name"].isString()) name = static_cast<std::string>(node["name"]);
+      const std::string where = CameraLabel(i, name);
+      Camera camera;
+      try {
+        camera = ReadYamlCamera(node);
+      } catch (const NodeError& e) {
+        Fail(path, where + ": " + e.what());
+      }
+      CheckCamera(camera, path, where);
+      set.cameras.push_back(std::move(camera));
+    }
+  } catch (const cv::Exception& e) {
+    Fail(path, "malformed camera file: " + e.msg);
+  }
+  return set;
+}
+
+// ---------------------------------------------------------------------------
+// Middlebury *_par.txt.
+
+CameraSet ReadMiddlebury(const std::string& path) {
+  const std::vector<TextLine> lines = ReadTokenLines(path, /*comments=*/false);
+  if (lines.empty()) Fail(path, "empty file (expected the number of cameras)");
+  int count = 0;
+  if (lines[0].tokens.size() != 1 || !ParseInt(lines[0].tokens[0], &count) || count <= 0) {
+    Fail(path, "line " + std::to_string(lines[0].number) +
+                   ": expected the number of cameras (a positive integer)");
+  }
+  if (static_cast<int>(lines.size()) - 1 != count) {
+    Fail(path, "declares " + std::to_string(count) + " cameras but has " +
+                   std::to_string(lines.size() - 1) + " camera lines");
+  }
+  CameraSet set;
+  set.base_dir = BaseDir(path);
+  for (int i = 0; i < count; ++i) {
+    const TextLine& line = lines[i + 1];
+    const std::string name = line.tokens[0];
+    const std::string where = CameraLabel(i, name);
+    const std::string at = where + ", line " + std::to_string(line.number);
+    if (line.tokens.size() != 22) {
+      Fail(path, at + ": " + std::to_string(line.tokens.size()) +
+                     " fields, expected 22 (name k11..k33 r11..r33 t1 t2 t3)");
+    }
+    double v[21];
+    for (int j = 0; j < 21; ++j) {
+      const std::string what = j < 9    ? "k" + std::to_string(j / 3 + 1) + std::to_string(j % 3 + 1)
+                               : j < 18 ? "r" + std::to_string((j - 9) / 3 + 1) +
+                                              std::to_string((j - 9) % 3 + 1)
+                                        : "t" + std::to_string(j - 17);
+      v[j] = NumberAt(line, static_cast<size_t>(j + 1), path, where, what);
+    }
+    Eigen::Matrix3d k, r;
+    k << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+    r << v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16], v[17];
+    const Eigen::Vector3d t(v[18], v[19], v[20]);
+    int width = 0, height = 0;
+    ImageSize((fs::path(set.base_dir) / name).string(), path, at, &width, &height);
+    Camera camera;
+    try {
+      camera = CameraFromKRt(k, r, t, width, height);
+    } catch (const std::invalid_argument& e) {
+      Fail(path, at + ": " + e.what());
+    }
+    camera.name = name;
+    camera.image = name;
+    CheckCamera(camera, path, at);
+    set.cameras.push_back(std::move(camera));
+  }
+  return set;
+}
+
+// ---------------------------------------------------------------------------
+// Projection matrix text.
+
+CameraSet ReadMatrices(const std::string& path) {
+  const std::vector<TextLine> lines = ReadTokenLines(path, /*comments=*/true);
+  if (lines.empty()) Fail(path, "no cameras (expected blocks of 'name width height [image]' "
+                                "and three rows of four numbers)");
+  CameraSet set;
+  set.base_dir = BaseDir(path);
+  size_t at_line = 0;
+  for (size_t index = 0; at_line < lines.size(); ++index) {
+    const TextLine& header = lines[at_line];
+    const std::string name = header.tokens[0];
+    const std::string where = CameraLabel(index, name);
+    const std::string header_at = where + ", line " + std::to_string(header.number);
+    if (header.tokens.size() != 3 && header.tokens.size() != 4) {
+      Fail(path, header_at + ": expected 'name width height [image]', found " +
+                     std::to_string(header.tokens.size()) + " fields");
+    }
+    int width = 0, height = 0;
+    if (!ParseInt(header.tokens[1], &width) || !ParseInt(header.tokens[2], &height)) {
+      Fail(path, header_at + ": width and height must be integers ('" + header.tokens[1] +
+                     "', '" + header.tokens[2] + "')");
+    }
+    if (width <= 0 || height <= 0) {
+      Fail(path, header_at + ": image size " + std::to_string(width) + "x" +
+                     std::to_string(height) + " is not positive");
+    }
+    Eigen::Matrix<double, 3, 4> projection;
+    for (int row = 0; row < 3; ++row) {
+      const size_t l = at_line + 1 + row;
+      if (l >= lines.size()) {
+        Fail(path, where + ": the file ends before row " + std::to_string(row + 1) +
+                       " of its projection matrix");
+      }
+      const TextLine& line = lines[l];
+      if (line.tokens.size() != 4) {
+        Fail(path, where + ", line " + std::to_string(line.number) + ": row " +
+                       std::to_string(row + 1) + " of the projection matrix has " +
+                       std::to_string(line.tokens.size()) + " fields, expected 4");
+      }
+      for (int col = 0; col < 4; ++col) {
+        projection(row, col) =
+            NumberAt(line, static_cast<size_t>(col), path, where,
+                     "p" + std::to_string(row + 1) + std::to_string(col + 1));
+      }
+    }
+    Camera camera;
+    try {
+      camera = CameraFromProjectionMatrix(projection, width, height);
+    } catch (const std::invalid_argument& e) {
+      Fail(path, header_at + ": " + e.what());
+    }
+    camera.name = name;
+    if (header.tokens.size() == 4) camera.image = header.tokens[3];
+    CheckCamera(camera, path, header_at);
+    set.cameras.push_back(std::move(camera));
+    at_line += 4;
+  }
+  return set;
+}
+
+// True when the first line holding something is a single integer (the
+// camera count that opens a Middlebury file).
+bool LooksLikeMiddlebury(const std::string& path) {
+  const std::vector<TextLine> lines = ReadTokenLines(path, /*comments=*/false);
+  int count = 0;
+  return !lines.empty() && lines[0].tokens.size() == 1 && ParseInt(lines[0].tokens[0], &count);
+}
+
+// Throws unless a token of the matrix format can hold `value`.
+void CheckToken(const std::string& value, const std::string& what, const std::string& path,
+                const std::string& where) {
+  const bool bad = value.empty() || value[0] == '#' ||
+                   std::any_of(value.begin(), value.end(),
+                               [](unsigned char c) { return std::isspace(c) != 0; });
+  if (bad) {
+    Fail(path, where + ": " + what + " '" + value +
+                   "' cannot be written in the matrix format (empty, white space or a "
+                   "leading '#')");
+  }
+}
+
+}  // namespace
+
+CameraSet ReadCameraSet(const std::string& path) {
+  RequireFile(path);
+  const std::string name = Lower(fs::path(path).filename().string());
+  if (EndsWith(name, ".yaml") || EndsWith(name, ".yml") || EndsWith(name, ".xml")) {
+    return ReadYaml(path);
+  }
+  if (EndsWith(name, "_par.txt")) return ReadMiddlebury(path);
+  if (EndsWith(name, ".txt")) {
+    return LooksLikeMiddlebury(path) ? ReadMiddlebury(path) : ReadMatrices(path);
+  }
+  Fail(path, "unknown camera file type (expected .yaml, .yml, .xml, a Middlebury "
+             "*_par.txt or a projection-matrix .txt)");
+}
+
+void WriteCameraSet(const std::string& path, const CameraSet& cameras) {
+  const std::string name = Lower(fs::path(path).filename().string());
+  if (!EndsWith(name, ".yaml") && !EndsWith(name, ".yml") && !EndsWith(name, ".xml")) {
+    Fail(path, "a camera set is written as .yaml, .yml or .xml");
+  }
+  if (cameras.cameras.empty()) Fail(path, "no cameras to write");
+  for (size_t i = 0; i < cameras.cameras.size(); ++i) {
+    CheckCamera(cameras.cameras[i], path, CameraLabel(i, cameras.cameras[i].name));
+  }
+  if (cameras.up && !(cameras.up->allFinite() && cameras.up->norm() > 0)) {
+    Fail(path, "up: not a finite non-zero vector");
+  }
+  {
+    // Before OpenCV, which would log its own message.
+    std::ofstream probe(path, std::ios::binary);
+    if (!probe) Fail(path, "cannot write the file");
+  }
+  try {
+    cv::FileStorage storage(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_AUTO);
+    if (!storage.isOpened()) Fail(path, "cannot write the file");
+    storage.writeComment(
+        "poseinit camera set (schema_version 1).\n"
+        "x_camera = R x_world + t; the camera looks along +z, image x right, y down;\n"
+        "pixel (0, 0) is the centre of the top-left pixel. K = [fx 0 cx; 0 fy cy; 0 0 1]\n"
+        "in pixels; distortion: OpenCV's k1 k2 p1 p2 [k3 [k4 k5 k6]]; image: the\n"
+        "silhouette, relative to this file's folder.");
+    storage << "schema_version" << kSchemaVersion;
+    if (cameras.up) {
+      storage << "up" << "[:" << cameras.up->x() << cameras.up->y() << cameras.up->z()
+              << "]";
+    }
+    storage << "cameras" << "[";
+    for (const Camera& camera : cameras.cameras) {
+      cv::Mat k(3, 3, CV_64F), r(3, 3, CV_64F), t(3, 1, CV_64F);
+      const Eigen::Matrix3d kk = camera.K();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          k.at<double>(i, j) = kk(i, j);
+          r.at<double>(i, j) = camera.camera_from_world_rotation(i, j);
+        }
+        t.at<double>(i) = camera.camera_from_world_translation(i);
+      }
+      storage << "{";
+      storage << "name" << camera.name;
+      storage << "image" << camera.image;
+      storage << "width" << camera.width << "height" << camera.height;
+      storage << "K" << k;
+      storage << "distortion" << "[:";
+      for (const double d : camera.distortion) storage << d;
+      storage << "]";
+      storage << "R" << r << "t" << t;
+      storage << "}";
+    }
+    storage << "]";
+    storage.release();
+  } catch (const cv::Exception& e) {
+    Fail(path, "cannot write the camera file: " + e.msg);
+  }
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) Fail(path, "cannot write the file");
+}
+
+void WriteProjectionMatrices(const std::string& path, const CameraSet& cameras) {
+  if (cameras.cameras.empty()) Fail(path, "no cameras to write");
+  std::ostringstream out;
+  out << "# poseinit projection matrices: per camera, a line 'name width height "
+         "[image]'\n# then the three rows of P = K [R | t] (x_camera = R x_world + t; "
+         "pixel (0, 0)\n# is the centre of the top-left pixel).\n";
+  char number[32];
+  for (size_t i = 0; i < cameras.cameras.size(); ++i) {
+    const Camera& camera = cameras.cameras[i];
+    const std::string where = CameraLabel(i, camera.name);
+    CheckCamera(camera, path, where);
+    for (const double d : camera.distortion) {
+      if (d != 0) {
+        Fail(path, where + ": has lens distortion, which the matrix format cannot hold");
+      }
+    }
+    const std::string name = camera.name.empty() ? "camera" + std::to_string(i) : camera.name;
+    CheckToken(name, "name", path, where);
+    out << name << " " << camera.width << " " << camera.height;
+    if (!camera.image.empty()) {
+      CheckToken(camera.image, "image", path, where);
+      out << " " << camera.image;
+    }
+    out << "\n";
+    const Eigen::Matrix<double, 3, 4> p = camera.ProjectionMatrix();
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 4; ++col) {
+        std::snprintf(number, sizeof(number), "%.17g", p(row, col));
+        out << (col == 0 ? "" : " ") << number;
+      }
+      out << "\n";
+    }
+  }
+  std::ofstream file(path, std::ios::binary);
+  file << out.str();
+  file.close();
+  if (!file) Fail(path, "cannot write the file");
+}
+
+Camera CameraFromProjectionMatrix(const Eigen::Matrix<double, 3, 4>& projection, int width,
+                                  int height) {
+  if (!projection.allFinite()) {
+    throw std::invalid_argument("projection matrix: not finite");
+  }
+  Eigen::Matrix<double, 3, 4> p = projection;
+  Eigen::Matrix3d m = p.leftCols<3>();
+  const double scale = m.cwiseAbs().maxCoeff();
+  const double det = m.determinant();
+  if (!(scale > 0) || !(std::abs(det) > 1e-12 * scale * scale * scale)) {
+    throw std::invalid_argument("projection matrix: its left 3x3 block is singular");
+  }
+  // P and -P project alike; the sign with det > 0 puts the scene in front.
+  if (det < 0) {
+    p = -p;
+    m = -m;
+  }
+  // RQ decomposition m = U Q (U upper triangular with a positive diagonal,
+  // Q orthonormal) by Gram-Schmidt on the rows from the last: row 3 of m is
+  // u33 q3, row 2 is u22 q2 + u23 q3, row 1 is u11 q1 + u12 q2 + u13 q3.
+  // Each row is orthogonalised twice, which keeps Q orthonormal to rounding.
+  Eigen::Matrix3d upper = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Zero();
+  for (int i = 2; i >= 0; --i) {
+    Eigen::Vector3d row = m.row(i).transpose();
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int j = i + 1; j < 3; ++j) {
+        const double c = rotation.row(j).dot(row);
+        upper(i, j) += c;
+        row -= c * rotation.row(j).transpose();
+      }
+    }
+    upper(i, i) = row.norm();
+    rotation.row(i) = row.transpose() / upper(i, i);
+  }
+  const Eigen::Vector3d translation = upper.triangularView<Eigen::Upper>().solve(p.col(3));
+  Camera camera = CameraFromKRt(upper, rotation, translation, width, height);
+  std::string why;
+  if (!camera.Check(&why)) throw std::invalid_argument(why);
+  return camera;
+}
+
+}  // namespace poseinit
