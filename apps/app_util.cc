@@ -1,6 +1,9 @@
 // Copyright poseinit authors.
 #include "app_util.h"
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
@@ -13,6 +16,27 @@ namespace poseinit {
 WeightedTree LoadPattern(const std::string& spec, double height) {
   if (spec == "body") return BodyModel(height);
   return ReadTreeJson(spec);
+}
+
+Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text) {
+  const std::string message = option + ": '" + text + "' is not three numbers x,y,z";
+  Eigen::Vector3d v;
+  size_t start = 0;
+  for (int i = 0; i < 3; ++i) {
+    const size_t comma = text.find(',', start);
+    if ((i < 2) != (comma != std::string::npos)) throw std::invalid_argument(message);
+    const std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    char* end = nullptr;
+    errno = 0;
+    v[i] = std::strtod(part.c_str(), &end);
+    if (part.empty() || end != part.c_str() + part.size() || errno == ERANGE ||
+        !std::isfinite(v[i])) {
+      throw std::invalid_argument(message);
+    }
+    start = comma + 1;
+  }
+  return v;
 }
 
 void WriteText(const std::string& path, const std::string& text) {

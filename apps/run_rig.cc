@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "app_util.h"
 #include "commands.h"
 #include "poseinit/visualhull/camera_io.h"
 #include "poseinit/visualhull/rig.h"
@@ -30,28 +31,6 @@ void ParseSize(const std::string& text, int* width, int* height) {
   }
 }
 
-// "x,y,z" -> a vector of three finite numbers.
-Eigen::Vector3d ParseVector(const std::string& option, const std::string& text) {
-  Eigen::Vector3d v;
-  size_t start = 0;
-  for (int i = 0; i < 3; ++i) {
-    const size_t comma = text.find(',', start);
-    if ((i < 2) != (comma != std::string::npos)) {
-      throw std::invalid_argument(option + ": '" + text + "' is not three numbers x,y,z");
-    }
-    const std::string part =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char* end = nullptr;
-    errno = 0;
-    v[i] = std::strtod(part.c_str(), &end);
-    if (part.empty() || end != part.c_str() + part.size() || errno == ERANGE ||
-        !std::isfinite(v[i])) {
-      throw std::invalid_argument(option + ": '" + text + "' is not three numbers x,y,z");
-    }
-    start = comma + 1;
-  }
-  return v;
-}
 
 }  // namespace
 
@@ -93,9 +72,9 @@ int RunRig(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   ParseSize(size, &options.width, &options.height_px);
-  options.target = ParseVector("--target", target);
-  options.up = ParseVector("--up", up);
-  if (!front.empty()) options.front = ParseVector("--front", front);
+  options.target = ParseVector3("--target", target);
+  options.up = ParseVector3("--up", up);
+  if (!front.empty()) options.front = ParseVector3("--front", front);
   if (app.count("--top-distance") > 0) options.top_distance = top_distance;
   WriteCameraSet(out_path, MakeRing(options));
   return 0;

@@ -22,28 +22,6 @@ namespace {
 
 using OrderedJson = nlohmann::ordered_json;
 
-// "x,y,z" -> three finite numbers.
-Eigen::Vector3d ParseVector(const std::string& option, const std::string& text) {
-  Eigen::Vector3d v;
-  size_t start = 0;
-  for (int i = 0; i < 3; ++i) {
-    const size_t comma = text.find(',', start);
-    if ((i < 2) != (comma != std::string::npos)) {
-      throw std::invalid_argument(option + ": '" + text + "' is not three numbers x,y,z");
-    }
-    const std::string part =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char* end = nullptr;
-    errno = 0;
-    v[i] = std::strtod(part.c_str(), &end);
-    if (part.empty() || end != part.c_str() + part.size() || errno == ERANGE ||
-        !std::isfinite(v[i])) {
-      throw std::invalid_argument(option + ": '" + text + "' is not three numbers x,y,z");
-    }
-    start = comma + 1;
-  }
-  return v;
-}
 
 OrderedJson Point(const Eigen::Vector3d& p) { return OrderedJson::array({p.x(), p.y(), p.z()}); }
 
@@ -91,7 +69,7 @@ int RunSynth(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder (created if missing)")->required();
   CLI11_PARSE(app, argc, argv);
 
-  options.up = ParseVector("--up", up_text);
+  options.up = ParseVector3("--up", up_text);
   SubjectSpec spec;
   OrderedJson source;
   if (!pose_file.empty()) {
