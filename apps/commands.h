@@ -10,6 +10,7 @@ namespace poseinit {
 int RunAlign(int argc, char** argv);
 int RunBody(int argc, char** argv);
 int RunBench(int argc, char** argv);
+int RunHull(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunRig(int argc, char** argv);
 int RunSynth(int argc, char** argv);

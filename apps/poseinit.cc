@@ -29,6 +29,8 @@ const std::vector<Command>& Commands() {
       {"rig", &poseinit::RunRig, "write a ring of cameras (camera set YAML)"},
       {"render", &poseinit::RunRender,
        "render a mesh's silhouettes through a camera set"},
+      {"hull", &poseinit::RunHull,
+       "carve the visual hull of a silhouette set into a closed mesh"},
       {"bench", &poseinit::RunBench,
        "benchmarks: 'bench align' (the paper's Fig. 3)"},
   };

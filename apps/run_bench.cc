@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "poseinit/core/alignment.h"
 #include "poseinit/pipeline/bench_align.h"
+#include "poseinit/pipeline/bench_hull.h"
 #include "poseinit/pipeline/bench_render.h"
 #include "poseinit/pipeline/bench_synth.h"
 
@@ -27,6 +28,7 @@ constexpr Benchmark kBenchmarks[] = {
      "Sect. 5.2 and Fig. 3)"},
     {"render", "8 silhouettes of 640x480 from a 50k-triangle subject"},
     {"synth", "generating synthetic subjects in every named pose"},
+    {"hull", "visual hull with surface, against resolution and view count"},
 };
 
 void PrintBenchmarks(std::ostream& out) {
@@ -162,6 +164,28 @@ int RunBench(int argc, char** argv) {
       ->capture_default_str();
   synth->add_flag("--json", synth_json, "print one JSON object");
 
+  BenchHullOptions hull_options;
+  bool hull_json = false;
+  CLI::App* hull = app.add_subcommand(
+      "hull",
+      "Milliseconds per CarveVisualHull call (carving and surface "
+      "extraction), for every resolution and view count: a synthetic "
+      "subject rendered through a ring of 640x480 cameras.");
+  hull->add_option("--subject", hull_options.subject, "human or sphere")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"human", "sphere"}));
+  hull->add_option("--pose", hull_options.pose, "pose of the human")
+      ->capture_default_str();
+  hull->add_option("--resolutions", hull_options.resolutions,
+                   "comma-separated voxel counts along the longest side")
+      ->delimiter(',');
+  hull->add_option("--views", hull_options.view_counts,
+                   "comma-separated numbers of views")
+      ->delimiter(',');
+  hull->add_option("--repeat", hull_options.repeat, "timed calls")
+      ->capture_default_str();
+  hull->add_flag("--json", hull_json, "print one JSON object");
+
   if (argc >= 2 && argv[1][0] != '-') {
     const std::string name = argv[1];
     bool known = false;
@@ -184,6 +208,17 @@ int RunBench(int argc, char** argv) {
     const BenchRenderResult result = RunBenchRender(render_options);
     std::cout << (render_json ? BenchRenderJson(result) + "\n"
                               : BenchRenderReport(result));
+    return 0;
+  }
+  if (hull->parsed()) {
+    const BenchHullResult result =
+        RunBenchHull(hull_options, [](const BenchHullProgress& progress) {
+          std::cerr << "bench hull: [" << progress.index + 1 << "/"
+                    << progress.count << "] " << progress.views << " views, "
+                    << progress.resolution << "^3\n";
+        });
+    std::cout << (hull_json ? BenchHullJson(result) + "\n"
+                            : BenchHullTable(result));
     return 0;
   }
   if (synth->parsed()) {

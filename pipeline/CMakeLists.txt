@@ -1,5 +1,6 @@
 add_library(poseinit_pipeline
   src/bench_align.cc
+  src/bench_hull.cc
   src/bench_render.cc
   src/bench_synth.cc
   src/plot.cc

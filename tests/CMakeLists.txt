@@ -14,6 +14,7 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 if(NOT POSEINIT_CORE_ONLY)
   add_executable(visualhull_tests
     visualhull/camera_test.cc
+    visualhull/hull_test.cc
     visualhull/mesh_test.cc
     visualhull/render_test.cc
     visualhull/rig_test.cc

@@ -1,6 +1,7 @@
 add_library(poseinit_visualhull
   src/camera.cc
   src/camera_io.cc
+  src/hull.cc
   src/mesh_io.cc
   src/mesh_check.cc
   src/noise.cc

@@ -1,0 +1,241 @@
+// Copyright poseinit authors. The visual hull: silhouettes and calibrated
+// cameras carved into a voxel grid, coarse to fine on all cores, and turned
+// into the closed, 2-manifold, single-component triangle mesh that the
+// skeleton stage needs.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "poseinit/visualhull/camera.h"
+#include "poseinit/visualhull/mesh.h"
+#include "poseinit/visualhull/silhouette.h"
+#include "poseinit/visualhull/surface.h"
+
+namespace poseinit {
+
+/// What a voxel whose centre projects outside a view's image (or lies
+/// behind the camera) counts as in that view.
+enum class OutsidePolicy {
+  /// Background: the voxel is carved away. Exact for subjects that are fully
+  /// inside every image (rendered rigs, a subject in the middle of a studio).
+  kEmpty,
+  /// Unknown: the view does not constrain the voxel. For subjects that leave
+  /// some images (the Middlebury dino); a voxel must still project inside at
+  /// least HullOptions::min_views images.
+  kOccupied,
+};
+
+/// "empty" or "occupied".
+std::string ToString(OutsidePolicy policy);
+/// Parses "empty" or "occupied"; false (and `*policy` unchanged) otherwise.
+bool ParseOutsidePolicy(const std::string& name, OutsidePolicy* policy);
+
+/// Options of CarveVisualHull. Lengths in world units (those of the camera
+/// translations; metres for poseinit's subjects).
+struct HullOptions {
+  /// Voxels along the longest side of the working volume (used when
+  /// voxel_size is 0), in [4, 2048].
+  int resolution = 128;
+  /// Voxel edge length; > 0 overrides `resolution`.
+  double voxel_size = 0.0;
+  /// The working volume; unset: found from the silhouettes (see
+  /// CarveVisualHull). Must have positive extent along every axis.
+  std::optional<Eigen::AlignedBox3d> bbox;
+  /// What a voxel projecting outside an image counts as (see OutsidePolicy).
+  OutsidePolicy outside = OutsidePolicy::kEmpty;
+  /// With OutsidePolicy::kOccupied: a voxel is occupied only if its centre
+  /// projects inside the images of at least this many views (>= 1; and at
+  /// most the number of views). Ignored with kEmpty, where every view must
+  /// see it.
+  int min_views = 2;
+  /// Coarse to fine: the grid is tiled by blocks of 2^block_levels voxels
+  /// per side, each tested as a whole and split in eight until decided (a
+  /// block whose voxel centres all project to background in one view is
+  /// empty, one whose centres all project to foreground in every view is
+  /// full); single voxels are tested one by one. 0 tests every voxel on its
+  /// own (the reference). In [0, 10]; the result does not depend on it.
+  int block_levels = 4;
+  /// Threads for every step (std::thread); 0: one per core
+  /// (std::thread::hardware_concurrency()).
+  int num_threads = 0;
+
+  /// Also extract the surface mesh (false: the occupancy grid only).
+  bool extract_surface = true;
+  /// The mesh is the surface at this distance, in voxels, outside the
+  /// centres of the outermost occupied voxels, in [0, 4]. 0.5 follows the
+  /// faces of the occupied voxels' cubes (the carve's own volume); the
+  /// default 1 adds half a voxel, because a carve by voxel centres can fall
+  /// short of the true hull by up to about that much: with it, every point
+  /// of the subject lies inside the mesh to within a small fraction of a
+  /// voxel where the extraction grid is the voxel grid (see max_vertices).
+  double surface_offset = 1.0;
+  /// Most vertices of the mesh, for the skeleton stage (about 50 us per
+  /// vertex there; a few thousand suffice). The surface is extracted on a
+  /// grid of spacing >= the voxel size chosen for about 90% of this many
+  /// vertices, coarser or finer as needed; the bound gives way only where
+  /// respecting it would cut the hull in pieces (see CarveVisualHull and
+  /// HullResult::max_vertices_exceeded). 0: no bound, extracted at the voxel
+  /// size. Otherwise >= 100.
+  int max_vertices = 5000;
+  /// Gaussian blur of the field before extraction, sigma in voxels (0:
+  /// none), in [0, 3]; applied on the extraction grid, skipped where it is
+  /// under a quarter of its cell. 0.7 removes the stair steps of the voxels
+  /// when the surface is extracted at the voxel size; extraction grids
+  /// coarser than about 3 voxels do not need it.
+  double blur_sigma = 0.7;
+  /// SurfaceOptions::collapse_edges_below: collapse edges shorter than
+  /// this fraction of the extraction spacing (0: none), in [0, 0.5].
+  double collapse_edges_below = 0.4;
+  /// Taubin smoothing iterations after extraction (0: none), in [0, 1000].
+  int smoothing_iterations = 0;
+  /// Keep only the component with the most faces (floating pieces carved
+  /// from noisy silhouettes, cavities).
+  bool keep_largest_component = true;
+  /// Drop components with fewer faces than this (0: keep all), before
+  /// keep_largest_component; >= 0.
+  int min_component_faces = 0;
+
+  /// True when every field is in its range; otherwise false, with the
+  /// reason in `*why` (if not null).
+  bool Check(std::string* why = nullptr) const;
+};
+
+/// Wall-clock seconds of each step of CarveVisualHull.
+struct HullTimings {
+  /// Checking the views and building each view's summed-area table.
+  double masks = 0.0;
+  /// Finding the working volume (0 with HullOptions::bbox).
+  double volume = 0.0;
+  /// Carving the grid.
+  double carve = 0.0;
+  /// The voxels' components, the surface-area estimate, and the distance
+  /// field on each extraction grid tried (with its blur and forecast).
+  double field = 0.0;
+  /// ExtractSurface (marching tetrahedra), keeping the largest component,
+  /// edge collapse and smoothing, every extraction.
+  double surface = 0.0;
+  /// All of CarveVisualHull.
+  double total = 0.0;
+};
+
+/// What CarveVisualHull computed.
+struct HullResult {
+  /// The carved voxels: voxel (i, j, k) is occupied when its centre
+  /// projects to foreground in every view (see CarveVisualHull).
+  OccupancyGrid occupancy;
+  /// The closed, 2-manifold, single-component surface (empty when
+  /// HullOptions::extract_surface is false).
+  TriangleMesh mesh;
+  /// The working volume: the box covered by the voxels' cubes.
+  Eigen::AlignedBox3d working_volume;
+  /// True when the working volume was found from the silhouettes.
+  bool volume_from_silhouettes = false;
+  /// Voxels of the grid and occupied voxels.
+  int64_t num_voxels = 0;
+  int64_t num_occupied = 0;
+  /// Blocks of more than one voxel tested as a whole, and voxels tested one
+  /// by one (the rest were decided by their blocks).
+  int64_t num_block_tests = 0;
+  int64_t num_voxel_tests = 0;
+  /// num_occupied times the voxel volume.
+  double occupied_volume = 0.0;
+  /// MeshVolume(mesh) (0 without a mesh).
+  double mesh_volume = 0.0;
+  /// 6-connected components of the occupied voxels (counted when the
+  /// surface is extracted).
+  int num_components = 0;
+  /// Spacing of the grid the surface was extracted on (>= the voxel size),
+  /// and the number of extraction grids tried (fields computed; to respect
+  /// max_vertices and keep the hull in one piece).
+  double surface_spacing = 0.0;
+  int surface_passes = 0;
+  /// True when the mesh has more than HullOptions::max_vertices vertices
+  /// because every extraction spacing that respected the bound cut a thin
+  /// part (a wrist) off the hull; the hull was kept whole instead.
+  bool max_vertices_exceeded = false;
+  /// Threads used.
+  int num_threads = 0;
+  /// Seconds per step.
+  HullTimings timings;
+};
+
+/// Carves the visual hull of the silhouettes `masks[i]` seen by
+/// `cameras.cameras[i]` (one mask per camera, of the camera's image size;
+/// any non-zero pixel is foreground).
+///
+/// Occupancy: a voxel is occupied when its centre projects, in every view,
+/// into a foreground pixel, the pixel being the one whose square contains
+/// the projection (Camera::Project, with distortion; pixel (x, y) covers
+/// [x - 0.5, x + 0.5) x [y - 0.5, y + 0.5)). A centre projecting outside
+/// the image or lying behind the camera counts as options.outside says.
+/// The grid has options.resolution voxels along the longest side of the
+/// working volume (or cubes of options.voxel_size), centred on it.
+///
+/// Coarse to fine: blocks of voxels are tested by projecting the 8 corners
+/// of the box of their centres into each view and counting the foreground
+/// pixels of the rectangle they span with a summed-area table: no
+/// foreground means no centre of the block can be occupied, all foreground
+/// (in every view) means all are; otherwise the block is split. Views that
+/// accepted a block are not tested again inside it. Without distortion the
+/// test is exact (the projection of a box lies in the rectangle of its
+/// corners), so the result equals testing every voxel; with distortion the
+/// block is sampled at 27 points and the rectangle padded by 2 pixels and
+/// 10% (an approximation for distortions that are smooth at the block's
+/// scale). Top blocks are shared among the threads.
+///
+/// Working volume, unless options.bbox is given: (1) each view's cone
+/// through the bounding rectangle of its silhouette (4 planes through the
+/// camera centre, and in front of it; with OutsidePolicy::kOccupied the
+/// sides where the silhouette touches the image border are left open), the
+/// cones intersected as a convex polyhedron (a large box clipped by every
+/// plane) and bounded by a box; (2) that box cut into 32 cells along its
+/// longest side and carved conservatively (a cell survives unless its cube
+/// is rejected by some view), the box shrunk to the surviving cells, and
+/// this repeated with 64 cells until a pass gains less than about three
+/// cells. The result contains every voxel centre that can be occupied.
+///
+/// Surface: with keep_largest_component, only the largest 6-connected
+/// component of the occupied voxels is kept (HullResult::occupancy keeps
+/// them all). The field is the signed distance, in the Voronoi sense,
+/// between occupied and free voxel centres (exact Euclidean distance
+/// transform, evaluated only at the extraction grid's samples), minus half
+/// a voxel, so that its zero set follows the faces of the occupied cubes;
+/// it is optionally blurred and given to ExtractSurface at iso
+/// (surface_offset - 0.5) voxels (marching tetrahedra: always closed,
+/// 2-manifold, oriented outward); then the largest component is kept,
+/// short edges are collapsed and the mesh smoothed. The extraction spacing
+/// starts from the occupied surface area for about 90% of max_vertices; a
+/// spacing whose grid would split the hull into pieces (a piece holding at
+/// least 0.1% of the inside samples: a hand beyond a thin wrist, not a
+/// sliver) is refined, one with too many vertices coarsened, searching
+/// between the two; when no spacing does both, the hull is kept whole and
+/// HullResult::max_vertices_exceeded set. Features thinner than about the
+/// spacing may still vanish. Each point of the subject that the carve
+/// resolves lies inside the mesh to within about one extraction cell (one
+/// voxel when the extraction grid is the voxel grid).
+///
+/// Throws std::invalid_argument, naming the view ("view 3 (cam03,
+/// /data/cam03.png): ...") where there is one, when: the options fail
+/// Check(); there are no cameras; the number of masks differs from the
+/// number of cameras; a camera fails Camera::Check(); a mask is empty (0 by
+/// 0: a camera without its image), inconsistent, or of another size than its
+/// camera's image (both sizes given); a silhouette has no foreground pixel;
+/// min_views exceeds the number of views (kOccupied); the cones do not bound
+/// a volume (one view, or views all nearly parallel: give a bbox); the grid
+/// would exceed 2^31 voxels; and "hull is empty" when the silhouettes share
+/// no volume (naming the first view whose cone misses the others') or no
+/// voxel centre passes every view.
+HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& masks,
+                           const HullOptions& options = HullOptions());
+
+/// A few lines for people: grid size and voxel size, occupied voxels and
+/// volume, mesh vertices, faces and volume, and the time of each step in
+/// milliseconds.
+std::string HullSummary(const HullResult& result);
+
+}  // namespace poseinit
