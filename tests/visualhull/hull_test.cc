@@ -29,6 +29,7 @@
 #include "poseinit/visualhull/silhouette_set.h"
 #include "poseinit/visualhull/synthetic_human.h"
 #include "test_meshes.h"
+#include "test_util.h"
 
 namespace poseinit {
 namespace {
@@ -38,27 +39,14 @@ using Eigen::Vector3d;
 using testing_meshes::LookAtCamera;
 using testing_meshes::MakeBox;
 using testing_meshes::MakeIcosphere;
+using testing_util::ErrorOf;
 
 constexpr double kPi = 3.14159265358979323846;
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("poseinit_hull_test_" + std::to_string(::getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return testing_util::TestDir("poseinit_hull_test_", name, /*fresh=*/true);
 }
 
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
-}
 
 // ------------------------------------------------ point-in-mesh queries
 

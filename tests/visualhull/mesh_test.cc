@@ -20,6 +20,7 @@
 #include "poseinit/visualhull/mesh_check.h"
 #include "poseinit/visualhull/mesh_io.h"
 #include "test_meshes.h"
+#include "test_util.h"
 
 namespace poseinit {
 namespace {
@@ -28,27 +29,11 @@ namespace fs = std::filesystem;
 using testing_meshes::Concatenate;
 using testing_meshes::MakeBox;
 using testing_meshes::MakeIcosphere;
+using testing_util::ErrorOf;
 using testing_meshes::WriteFile;
 
-fs::path TempDir() {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("poseinit_mesh_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path TempDir() { return testing_util::TestDir("poseinit_mesh_test_"); }
 
-// The message of the std::invalid_argument thrown by `f`, or "" (and a
-// failure) when it throws nothing.
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
-}
 
 TriangleMesh FromArrays(const std::vector<Eigen::Vector3d>& vertices,
                         const std::vector<std::array<int, 3>>& faces) {

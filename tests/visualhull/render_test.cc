@@ -22,6 +22,7 @@
 #include "poseinit/visualhull/render.h"
 #include "poseinit/visualhull/silhouette.h"
 #include "test_meshes.h"
+#include "test_util.h"
 
 namespace poseinit {
 namespace {
@@ -31,25 +32,11 @@ using testing_meshes::Concatenate;
 using testing_meshes::LookAtCamera;
 using testing_meshes::MakeBox;
 using testing_meshes::MakeIcosphere;
+using testing_util::ErrorOf;
 using testing_meshes::RingCameras;
 
-fs::path TempDir() {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("poseinit_render_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path TempDir() { return testing_util::TestDir("poseinit_render_test_"); }
 
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no std::invalid_argument thrown";
-  return "";
-}
 
 // A camera at the origin looking down +Z with the given intrinsics.
 Camera AxisCamera(int width, int height, double f, double cx, double cy) {
