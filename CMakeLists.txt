@@ -34,7 +34,11 @@ if(NOT POSEINIT_CORE_ONLY)
   # CONFIG: without it, a FindOpenMesh module (CGAL's) may be picked up.
   find_package(OpenMesh CONFIG REQUIRED)
   find_package(Threads REQUIRED)
+  # Header-only CGAL; only skeleton/src/mcf_skeleton.cc includes it.
+  find_package(CGAL 5.5 REQUIRED)
+  include(CGAL_Eigen3_support)  # CGAL::Eigen3_support, the MCF solver needs it
   add_subdirectory(visualhull)
+  add_subdirectory(skeleton)
   add_subdirectory(pipeline)
   add_subdirectory(apps)
 endif()

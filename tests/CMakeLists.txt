@@ -28,6 +28,11 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}")
   gtest_discover_tests(visualhull_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(skeleton_tests skeleton/skeleton_test.cc skeleton/skeleton_tree_test.cc)
+  target_link_libraries(skeleton_tests PRIVATE poseinit::skeleton poseinit::visualhull
+    GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(pipeline_tests pipeline/bench_align_test.cc)
   target_link_libraries(pipeline_tests PRIVATE poseinit::pipeline poseinit::core
     nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)

@@ -1,0 +1,70 @@
+// Copyright poseinit authors. From a curve skeleton (a graph of points) to
+// the data trees the alignment matches: vertices at end points and
+// junctions, edges weighted by the length along the skeleton. No CGAL.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "poseinit/core/weighted_tree.h"
+#include "poseinit/skeleton/mcf_skeleton.h"
+
+namespace poseinit {
+
+/// Options of SkeletonToTrees. The clean-up is light on purpose: the
+/// alignment absorbs spurious branches and split junctions.
+struct SkeletonTreeOptions {
+  /// A spur (a chain from a junction to an end point) shorter than this
+  /// factor times the local radius at its junction is pruned; spurs of one
+  /// junction go shortest first, and a junction keeps at least two chains.
+  /// One pass, on the skeleton as given. 0: no pruning.
+  double spur_radius_factor = 1.0;
+  /// Two junctions joined by a chain shorter than this factor times the
+  /// larger of their local radii are merged into one, at their mean
+  /// position (one pass, after pruning). 0: no merging.
+  double merge_radius_factor = 0.5;
+  /// At most this many candidate trees for a skeleton with loops (>= 1).
+  int max_candidates = 64;
+  /// True when the options are usable; otherwise false with the offending
+  /// field in `*why` (if not null).
+  bool Check(std::string* why = nullptr) const;
+};
+
+/// A data tree made from a skeleton.
+struct SkeletonTree {
+  /// Vertex ids 0 .. n-1; labels "leaf" (degree 1), "junction" (degree >= 3)
+  /// or "isolated" (a single vertex); positions set; weights are the
+  /// lengths of the polylines (mesh units).
+  WeightedTree tree;
+  /// polylines[e] for tree.Edge(e): the skeleton points from vertex u to
+  /// vertex v, both ends included.
+  std::vector<std::vector<Eigen::Vector3d>> polylines;
+  /// Local radius at each tree vertex (of its skeleton vertex).
+  std::vector<double> radius;
+  /// Loops of the cleaned skeleton that were broken to make this tree.
+  int num_loops_broken = 0;
+  /// For each broken loop, where it was cut: the position of the node (end
+  /// point or junction of the cleaned skeleton) from which one of the
+  /// loop's chains was detached; the chain's next point became a leaf.
+  std::vector<Eigen::Vector3d> cuts;
+};
+
+/// Turns a curve skeleton into data trees: prunes short spurs, merges
+/// junctions joined by very short chains (SkeletonTreeOptions), then
+/// replaces every chain of degree-2 vertices between end points and
+/// junctions by one edge weighted by its length. A skeleton without loops
+/// gives one tree. With loops (a hand touching the body), every independent
+/// loop (of a cycle basis) is broken in each way of detaching one of its
+/// chains at one of its ends, the product over the loops, in a fixed order,
+/// at most options.max_candidates trees; the caller picks one (for instance
+/// the one that aligns best). Never fails on a loop. Throws
+/// std::invalid_argument naming the element for a malformed skeleton
+/// (sizes disagree, an edge index out of range or a self-loop, no vertex,
+/// not connected) or options that fail Check.
+std::vector<SkeletonTree> SkeletonToTrees(
+    const CurveSkeleton& skeleton,
+    const SkeletonTreeOptions& options = SkeletonTreeOptions());
+
+}  // namespace poseinit

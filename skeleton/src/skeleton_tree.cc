@@ -1,0 +1,406 @@
+// Copyright poseinit authors.
+#include "poseinit/skeleton/skeleton_tree.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace poseinit {
+namespace {
+
+/// A skeleton-level graph; every vertex is in use.
+struct Graph {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<double> radius;
+  std::vector<std::array<int, 2>> edges;
+};
+
+struct Neighbor {
+  int vertex;
+  int edge;
+};
+
+/// A path between two nodes (vertices of degree != 2, or a vertex picked
+/// on a cycle of degree-2 vertices): vertices[0] and vertices.back() are
+/// nodes, edges[i] joins vertices[i] and vertices[i + 1].
+struct Chain {
+  std::vector<int> vertices;
+  std::vector<int> edges;
+  double length = 0;
+  int front() const { return vertices.front(); }
+  int back() const { return vertices.back(); }
+};
+
+int Find(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+std::vector<std::vector<Neighbor>> Adjacency(const Graph& graph,
+                                             const std::vector<bool>* removed = nullptr) {
+  std::vector<std::vector<Neighbor>> adjacency(graph.positions.size());
+  for (int e = 0; e < static_cast<int>(graph.edges.size()); ++e) {
+    if (removed != nullptr && (*removed)[e]) continue;
+    adjacency[graph.edges[e][0]].push_back({graph.edges[e][1], e});
+    adjacency[graph.edges[e][1]].push_back({graph.edges[e][0], e});
+  }
+  return adjacency;
+}
+
+/// Every chain of the graph (edges not in `removed`); `is_node` gets the
+/// nodes.
+std::vector<Chain> FindChains(const Graph& graph,
+                              const std::vector<std::vector<Neighbor>>& adjacency,
+                              std::vector<bool>* is_node) {
+  const int n = static_cast<int>(graph.positions.size());
+  is_node->assign(n, false);
+  for (int v = 0; v < n; ++v) (*is_node)[v] = adjacency[v].size() != 2;
+  std::vector<bool> visited(graph.edges.size(), false);
+  std::vector<Chain> chains;
+  auto walk = [&](int start, Neighbor first) {
+    Chain chain;
+    chain.vertices.push_back(start);
+    int edge = first.edge;
+    int current = first.vertex;
+    int previous = start;
+    while (true) {
+      visited[edge] = true;
+      chain.edges.push_back(edge);
+      chain.vertices.push_back(current);
+      chain.length += (graph.positions[current] - graph.positions[previous]).norm();
+      if ((*is_node)[current]) break;
+      const Neighbor& next =
+          adjacency[current][0].edge == edge ? adjacency[current][1] : adjacency[current][0];
+      previous = current;
+      current = next.vertex;
+      edge = next.edge;
+    }
+    chains.push_back(std::move(chain));
+  };
+  for (int v = 0; v < n; ++v) {
+    if (!(*is_node)[v]) continue;
+    for (const Neighbor& neighbor : adjacency[v]) {
+      if (!visited[neighbor.edge]) walk(v, neighbor);
+    }
+  }
+  // Cycles of degree-2 vertices only: make one of their vertices a node.
+  for (int v = 0; v < n; ++v) {
+    if ((*is_node)[v] || adjacency[v].empty() || visited[adjacency[v][0].edge]) continue;
+    (*is_node)[v] = true;
+    walk(v, adjacency[v][0]);
+  }
+  return chains;
+}
+
+/// The graph without the vertices and edges marked; vertices renumbered.
+Graph Remove(const Graph& graph, const std::vector<bool>& vertex_removed,
+             const std::vector<bool>& edge_removed) {
+  Graph result;
+  std::vector<int> index(graph.positions.size(), -1);
+  for (size_t v = 0; v < graph.positions.size(); ++v) {
+    if (vertex_removed[v]) continue;
+    index[v] = static_cast<int>(result.positions.size());
+    result.positions.push_back(graph.positions[v]);
+    result.radius.push_back(graph.radius[v]);
+  }
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    if (edge_removed[e]) continue;
+    result.edges.push_back({index[graph.edges[e][0]], index[graph.edges[e][1]]});
+  }
+  return result;
+}
+
+Graph PruneSpurs(const Graph& graph, double factor) {
+  if (factor <= 0) return graph;
+  const auto adjacency = Adjacency(graph);
+  std::vector<bool> is_node;
+  const std::vector<Chain> chains = FindChains(graph, adjacency, &is_node);
+  // Spurs by junction: (length, chain index, which end is the junction).
+  std::map<int, std::vector<std::array<double, 3>>> spurs;
+  for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
+    const Chain& chain = chains[c];
+    const int degree_front = static_cast<int>(adjacency[chain.front()].size());
+    const int degree_back = static_cast<int>(adjacency[chain.back()].size());
+    if (degree_front >= 3 && degree_back == 1) {
+      spurs[chain.front()].push_back({chain.length, double(c), 0});
+    } else if (degree_back >= 3 && degree_front == 1) {
+      spurs[chain.back()].push_back({chain.length, double(c), 1});
+    }
+  }
+  std::vector<bool> vertex_removed(graph.positions.size(), false);
+  std::vector<bool> edge_removed(graph.edges.size(), false);
+  for (auto& [junction, list] : spurs) {
+    std::sort(list.begin(), list.end());
+    int degree = static_cast<int>(adjacency[junction].size());
+    for (const auto& spur : list) {
+      if (degree <= 2 || !(spur[0] < factor * graph.radius[junction])) break;
+      const Chain& chain = chains[static_cast<int>(spur[1])];
+      for (int v : chain.vertices) vertex_removed[v] = v != junction;
+      for (int e : chain.edges) edge_removed[e] = true;
+      --degree;
+    }
+  }
+  return Remove(graph, vertex_removed, edge_removed);
+}
+
+Graph MergeJunctions(const Graph& graph, double factor) {
+  if (factor <= 0) return graph;
+  const auto adjacency = Adjacency(graph);
+  std::vector<bool> is_node;
+  const std::vector<Chain> chains = FindChains(graph, adjacency, &is_node);
+  const int n = static_cast<int>(graph.positions.size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<bool> merged_end(n, false);
+  bool any = false;
+  for (const Chain& chain : chains) {
+    const int a = chain.front();
+    const int b = chain.back();
+    if (a == b || adjacency[a].size() < 3 || adjacency[b].size() < 3) continue;
+    if (!(chain.length < factor * std::max(graph.radius[a], graph.radius[b]))) continue;
+    for (int v : chain.vertices) {
+      const int ra = Find(parent, v);
+      const int rb = Find(parent, a);
+      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+    merged_end[a] = merged_end[b] = true;
+    any = true;
+  }
+  if (!any) return graph;
+  Graph result;
+  std::vector<int> index(n, -1);
+  std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
+  std::vector<int> count(n, 0);
+  for (int v = 0; v < n; ++v) {
+    const int root = Find(parent, v);
+    if (index[root] < 0) {
+      index[root] = static_cast<int>(result.positions.size());
+      result.positions.push_back(graph.positions[v]);
+      result.radius.push_back(graph.radius[v]);
+    }
+    const int i = index[root];
+    index[v] = i;
+    result.radius[i] = std::max(result.radius[i], graph.radius[v]);
+    if (merged_end[v]) {
+      sum[i] += graph.positions[v];
+      ++count[i];
+    }
+  }
+  for (size_t i = 0; i < result.positions.size(); ++i) {
+    if (count[i] > 0) result.positions[i] = sum[i] / count[i];
+  }
+  std::set<std::pair<int, int>> seen;
+  for (const auto& edge : graph.edges) {
+    const int a = index[edge[0]];
+    const int b = index[edge[1]];
+    if (a == b || !seen.insert({std::min(a, b), std::max(a, b)}).second) continue;
+    result.edges.push_back({a, b});
+  }
+  return result;
+}
+
+SkeletonTree BuildTree(const Graph& graph, const std::vector<bool>& edge_removed) {
+  const auto adjacency = Adjacency(graph, &edge_removed);
+  std::vector<bool> is_node;
+  const std::vector<Chain> chains = FindChains(graph, adjacency, &is_node);
+  SkeletonTree result;
+  std::vector<int> id(graph.positions.size(), -1);
+  int next_id = 0;
+  for (size_t v = 0; v < graph.positions.size(); ++v) {
+    if (!is_node[v]) continue;
+    id[v] = next_id++;
+    const size_t degree = adjacency[v].size();
+    const std::string label = degree == 0 ? "isolated" : degree == 1 ? "leaf" : "junction";
+    const Eigen::Vector3d& p = graph.positions[v];
+    result.tree.AddVertex(id[v], label, std::array<double, 3>{p.x(), p.y(), p.z()});
+    result.radius.push_back(graph.radius[v]);
+  }
+  for (const Chain& chain : chains) {
+    result.tree.AddEdge(id[chain.front()], id[chain.back()], chain.length);
+    std::vector<Eigen::Vector3d> polyline;
+    for (int v : chain.vertices) polyline.push_back(graph.positions[v]);
+    result.polylines.push_back(std::move(polyline));
+  }
+  return result;
+}
+
+}  // namespace
+
+bool SkeletonTreeOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  if (!(spur_radius_factor >= 0 && std::isfinite(spur_radius_factor))) {
+    return fail("spur_radius_factor must be finite and non-negative");
+  }
+  if (!(merge_radius_factor >= 0 && std::isfinite(merge_radius_factor))) {
+    return fail("merge_radius_factor must be finite and non-negative");
+  }
+  if (max_candidates < 1) return fail("max_candidates must be at least 1");
+  return true;
+}
+
+std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
+                                          const SkeletonTreeOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("skeleton tree: options: " + why);
+  const int n = static_cast<int>(skeleton.positions.size());
+  if (n == 0) throw std::invalid_argument("skeleton tree: the skeleton has no vertex");
+  if (skeleton.radius.size() != skeleton.positions.size()) {
+    throw std::invalid_argument("skeleton tree: " + std::to_string(skeleton.radius.size()) +
+                                " radii for " + std::to_string(n) + " vertices");
+  }
+  Graph graph;
+  graph.positions = skeleton.positions;
+  graph.radius = skeleton.radius;
+  for (int v = 0; v < n; ++v) {
+    if (!graph.positions[v].allFinite() || !std::isfinite(graph.radius[v])) {
+      throw std::invalid_argument("skeleton tree: vertex " + std::to_string(v) +
+                                  " has a non-finite position or radius");
+    }
+  }
+  std::set<std::pair<int, int>> seen;
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (size_t e = 0; e < skeleton.edges.size(); ++e) {
+    const int a = skeleton.edges[e][0];
+    const int b = skeleton.edges[e][1];
+    if (a < 0 || a >= n || b < 0 || b >= n) {
+      throw std::invalid_argument("skeleton tree: edge " + std::to_string(e) +
+                                  " has a vertex index outside [0, " + std::to_string(n) +
+                                  ")");
+    }
+    if (a == b) {
+      throw std::invalid_argument("skeleton tree: edge " + std::to_string(e) +
+                                  " is a self-loop at vertex " + std::to_string(a));
+    }
+    if (!seen.insert({std::min(a, b), std::max(a, b)}).second) continue;
+    graph.edges.push_back({a, b});
+    const int ra = Find(parent, a);
+    const int rb = Find(parent, b);
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+  }
+  for (int v = 0; v < n; ++v) {
+    if (Find(parent, v) != 0) {
+      throw std::invalid_argument("skeleton tree: the skeleton is not connected (vertex " +
+                                  std::to_string(v) + " is not reachable from vertex 0)");
+    }
+  }
+
+  graph = MergeJunctions(PruneSpurs(graph, options.spur_radius_factor),
+                         options.merge_radius_factor);
+
+  // Loops: the chains outside a spanning tree of the chain graph; each
+  // closes one fundamental cycle.
+  const auto adjacency = Adjacency(graph);
+  std::vector<bool> is_node;
+  const std::vector<Chain> chains = FindChains(graph, adjacency, &is_node);
+  const int num_vertices = static_cast<int>(graph.positions.size());
+  std::vector<int> node_parent(num_vertices);
+  std::iota(node_parent.begin(), node_parent.end(), 0);
+  std::vector<std::vector<std::pair<int, int>>> tree_adjacency(num_vertices);
+  std::vector<int> loop_chains;
+  for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
+    const int ra = Find(node_parent, chains[c].front());
+    const int rb = Find(node_parent, chains[c].back());
+    if (ra == rb) {
+      loop_chains.push_back(c);
+    } else {
+      node_parent[std::max(ra, rb)] = std::min(ra, rb);
+      tree_adjacency[chains[c].front()].push_back({chains[c].back(), c});
+      tree_adjacency[chains[c].back()].push_back({chains[c].front(), c});
+    }
+  }
+  // For each loop, the ways of breaking it: (chain, end) pairs.
+  std::vector<std::vector<std::pair<int, int>>> ways;
+  for (int c : loop_chains) {
+    std::vector<int> cycle = {c};
+    const int source = chains[c].front();
+    const int target = chains[c].back();
+    if (source != target) {
+      std::vector<std::pair<int, int>> came_from(num_vertices, {-1, -1});
+      std::vector<int> queue = {source};
+      came_from[source] = {source, -1};
+      for (size_t q = 0; q < queue.size(); ++q) {
+        for (const auto& [next, chain] : tree_adjacency[queue[q]]) {
+          if (came_from[next].first >= 0) continue;
+          came_from[next] = {queue[q], chain};
+          queue.push_back(next);
+        }
+      }
+      for (int v = target; v != source; v = came_from[v].first) {
+        cycle.push_back(came_from[v].second);
+      }
+    }
+    std::vector<std::pair<int, int>> loop_ways;
+    for (int chain : cycle) {
+      loop_ways.push_back({chain, 0});
+      if (chains[chain].edges.size() > 1) loop_ways.push_back({chain, 1});
+    }
+    ways.push_back(std::move(loop_ways));
+  }
+
+  std::vector<SkeletonTree> candidates;
+  std::vector<size_t> choice(ways.size(), 0);
+  const long long kMaxTries = 100000;
+  for (long long tries = 0; tries < kMaxTries; ++tries) {
+    std::vector<bool> removed(graph.edges.size(), false);
+    std::vector<Eigen::Vector3d> cuts;
+    int num_cut = 0;
+    for (size_t l = 0; l < ways.size(); ++l) {
+      const auto& [chain_index, end] = ways[l][choice[l]];
+      const Chain& chain = chains[chain_index];
+      const int edge = end == 0 ? chain.edges.front() : chain.edges.back();
+      if (!removed[edge]) ++num_cut;
+      removed[edge] = true;
+      cuts.push_back(graph.positions[end == 0 ? chain.front() : chain.back()]);
+    }
+    // A tree when every loop lost its own edge and the rest is connected.
+    bool is_tree = num_cut == static_cast<int>(ways.size());
+    if (is_tree) {
+      std::vector<int> component(num_vertices);
+      std::iota(component.begin(), component.end(), 0);
+      int num_components = num_vertices;
+      for (size_t e = 0; e < graph.edges.size(); ++e) {
+        if (removed[e]) continue;
+        const int ra = Find(component, graph.edges[e][0]);
+        const int rb = Find(component, graph.edges[e][1]);
+        if (ra != rb) {
+          component[std::max(ra, rb)] = std::min(ra, rb);
+          --num_components;
+        }
+      }
+      is_tree = num_components == 1;
+    }
+    if (is_tree) {
+      SkeletonTree candidate = BuildTree(graph, removed);
+      candidate.num_loops_broken = static_cast<int>(ways.size());
+      candidate.cuts = std::move(cuts);
+      candidates.push_back(std::move(candidate));
+      if (static_cast<int>(candidates.size()) >= options.max_candidates) break;
+    }
+    // Next combination (odometer); stop after the last.
+    size_t l = 0;
+    while (l < ways.size() && ++choice[l] == ways[l].size()) choice[l++] = 0;
+    if (l == ways.size()) break;
+  }
+  if (candidates.empty()) {
+    // Cannot happen for a connected graph (the spanning-tree choice, every
+    // loop cut at its own chain, is always a tree); kept as a guard.
+    throw std::logic_error("skeleton tree: no way of breaking the loops gave a tree");
+  }
+  return candidates;
+}
+
+}  // namespace poseinit

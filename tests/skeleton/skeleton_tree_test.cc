@@ -1,0 +1,237 @@
+// Copyright poseinit authors. SkeletonToTrees on hand-made skeleton graphs.
+#include "poseinit/skeleton/skeleton_tree.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace poseinit {
+namespace {
+
+/// A skeleton graph built point by point, every radius `radius`.
+struct GraphBuilder {
+  CurveSkeleton skeleton;
+  double radius = 0.01;
+  int Add(double x, double y, double z = 0) {
+    skeleton.positions.emplace_back(x, y, z);
+    skeleton.radius.push_back(radius);
+    skeleton.mesh_vertices.emplace_back();
+    return static_cast<int>(skeleton.positions.size()) - 1;
+  }
+  void Connect(int a, int b) { skeleton.edges.push_back({a, b}); }
+  /// A chain of `steps` edges from vertex `from` to the point (x, y).
+  int Chain(int from, double x, double y, int steps) {
+    const Eigen::Vector3d start = skeleton.positions[from];
+    int previous = from;
+    for (int s = 1; s <= steps; ++s) {
+      const double t = static_cast<double>(s) / steps;
+      const int v = Add(start.x() + t * (x - start.x()), start.y() + t * (y - start.y()));
+      Connect(previous, v);
+      previous = v;
+    }
+    return previous;
+  }
+};
+
+int CountLabel(const WeightedTree& tree, const std::string& label) {
+  int count = 0;
+  for (const TreeVertex& vertex : tree.Vertices()) count += vertex.label == label;
+  return count;
+}
+
+TEST(SkeletonTreeTest, ChainCollapsesToOneEdgeWithItsLength) {
+  GraphBuilder graph;
+  const std::vector<Eigen::Vector3d> points = {
+      {0, 0, 0}, {1, 0, 0}, {1, 2, 0}, {1, 2, 2}, {4, 6, 2}};
+  for (const auto& p : points) graph.Add(p.x(), p.y(), p.z());
+  for (int i = 0; i + 1 < 5; ++i) graph.Connect(i, i + 1);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  ASSERT_EQ(trees.size(), 1u);
+  const SkeletonTree& result = trees[0];
+  EXPECT_TRUE(result.tree.Check());
+  ASSERT_EQ(result.tree.NumVertices(), 2);
+  ASSERT_EQ(result.tree.NumEdges(), 1);
+  EXPECT_NEAR(result.tree.Edge(0).weight, 1 + 2 + 2 + 5, 1e-12);
+  EXPECT_EQ(CountLabel(result.tree, "leaf"), 2);
+  ASSERT_EQ(result.polylines.size(), 1u);
+  EXPECT_EQ(result.polylines[0].size(), 5u);
+  EXPECT_EQ(result.num_loops_broken, 0);
+  ASSERT_TRUE(result.tree.Vertex(0).position.has_value());
+}
+
+TEST(SkeletonTreeTest, StarGivesJunctionAndArmLengths) {
+  GraphBuilder graph;
+  const int centre = graph.Add(0, 0);
+  graph.Chain(centre, 1, 0, 4);
+  graph.Chain(centre, 0, 2, 5);
+  graph.Chain(centre, -3, 0, 6);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  ASSERT_EQ(trees.size(), 1u);
+  const WeightedTree& tree = trees[0].tree;
+  EXPECT_TRUE(tree.Check());
+  EXPECT_EQ(tree.NumVertices(), 4);
+  EXPECT_EQ(CountLabel(tree, "leaf"), 3);
+  EXPECT_EQ(CountLabel(tree, "junction"), 1);
+  std::vector<double> weights;
+  for (const TreeEdge& edge : tree.Edges()) weights.push_back(edge.weight);
+  std::sort(weights.begin(), weights.end());
+  EXPECT_NEAR(weights[0], 1, 1e-12);
+  EXPECT_NEAR(weights[1], 2, 1e-12);
+  EXPECT_NEAR(weights[2], 3, 1e-12);
+}
+
+TEST(SkeletonTreeTest, ShortSpurIsPrunedOnlyWhenAsked) {
+  GraphBuilder graph;
+  graph.radius = 0.1;
+  const int centre = graph.Add(0, 0);
+  graph.Chain(centre, 1, 0, 4);
+  graph.Chain(centre, -1, 0, 4);
+  graph.Chain(centre, 0, 0.05, 2);  // spur shorter than the radius
+  const auto pruned = SkeletonToTrees(graph.skeleton);
+  ASSERT_EQ(pruned.size(), 1u);
+  EXPECT_EQ(pruned[0].tree.NumVertices(), 2);
+  EXPECT_NEAR(pruned[0].tree.Edge(0).weight, 2, 1e-12);
+  SkeletonTreeOptions options;
+  options.spur_radius_factor = 0;
+  const auto kept = SkeletonToTrees(graph.skeleton, options);
+  EXPECT_EQ(kept[0].tree.NumVertices(), 4);
+}
+
+TEST(SkeletonTreeTest, PruningKeepsTwoChainsAtAJunction) {
+  GraphBuilder graph;
+  graph.radius = 1.0;
+  const int centre = graph.Add(0, 0);
+  graph.Chain(centre, 0.1, 0, 2);
+  graph.Chain(centre, -0.2, 0, 2);
+  graph.Chain(centre, 0, 0.3, 2);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  EXPECT_EQ(trees[0].tree.NumVertices(), 2);
+  EXPECT_EQ(CountLabel(trees[0].tree, "leaf"), 2);
+}
+
+TEST(SkeletonTreeTest, JunctionsJoinedByAShortChainMerge) {
+  GraphBuilder graph;
+  graph.radius = 0.1;
+  const int a = graph.Add(0, 0);
+  const int b = graph.Chain(a, 0.04, 0, 2);
+  graph.Chain(a, -1, 1, 5);
+  graph.Chain(a, -1, -1, 5);
+  graph.Chain(b, 1, 1, 5);
+  graph.Chain(b, 1, -1, 5);
+  const auto merged = SkeletonToTrees(graph.skeleton);
+  EXPECT_TRUE(merged[0].tree.Check());
+  EXPECT_EQ(merged[0].tree.NumVertices(), 5);
+  EXPECT_EQ(CountLabel(merged[0].tree, "junction"), 1);
+  const int junction = merged[0].tree.IndexOfLabel("junction");
+  EXPECT_NEAR((*merged[0].tree.Vertex(junction).position)[0], 0.02, 1e-12);
+  SkeletonTreeOptions options;
+  options.merge_radius_factor = 0;
+  const auto split = SkeletonToTrees(graph.skeleton, options);
+  EXPECT_EQ(split[0].tree.NumVertices(), 6);
+  EXPECT_EQ(CountLabel(split[0].tree, "junction"), 2);
+}
+
+TEST(SkeletonTreeTest, LoopGivesCandidateTreesThatAreAllTrees) {
+  // A ring (arm touching the body) with a head and two legs.
+  GraphBuilder graph;
+  const int top = graph.Add(0, 1);
+  const int bottom = graph.Chain(top, 0, 0, 5);  // trunk
+  const int side = graph.Chain(top, 1, 0.5, 4);  // arm down to the hip
+  graph.Connect(graph.Chain(side, 0.1, 0.1, 3), bottom);
+  graph.Chain(top, 0, 1.3, 3);  // head
+  graph.Chain(bottom, -0.2, -1, 4);
+  graph.Chain(bottom, 0.2, -1, 4);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  ASSERT_GE(trees.size(), 2u);
+  for (const SkeletonTree& candidate : trees) {
+    std::string why;
+    EXPECT_TRUE(candidate.tree.Check(&why)) << why;
+    EXPECT_EQ(candidate.num_loops_broken, 1);
+    EXPECT_EQ(candidate.cuts.size(), 1u);
+    EXPECT_EQ(candidate.polylines.size(), static_cast<size_t>(candidate.tree.NumEdges()));
+  }
+  // Some candidate detaches the arm at the hip: a tree with 4 leaves
+  // whose total length is the skeleton's minus one small step.
+  bool found = false;
+  for (const SkeletonTree& candidate : trees) {
+    found |= CountLabel(candidate.tree, "leaf") == 4;
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(SkeletonTreeTest, IndependentLoopsMultiplyAndRespectTheCap) {
+  GraphBuilder graph;
+  const int a = graph.Add(0, 0);
+  const int b = graph.Chain(a, 1, 0, 3);
+  const int c = graph.Chain(b, 2, 0, 3);
+  // Second paths a-b and b-c, through a point above: two independent loops.
+  const int above_ab = graph.Chain(a, 0.5, 0.5, 2);
+  graph.Connect(above_ab, b);
+  const int above_bc = graph.Chain(b, 1.5, 0.5, 2);
+  graph.Connect(above_bc, c);
+  graph.Chain(a, -1, 0, 3);
+  graph.Chain(c, 3, 0, 3);
+  const auto all = SkeletonToTrees(graph.skeleton);
+  ASSERT_GT(all.size(), 4u);
+  for (const SkeletonTree& candidate : all) {
+    EXPECT_TRUE(candidate.tree.Check());
+    EXPECT_EQ(candidate.num_loops_broken, 2);
+  }
+  SkeletonTreeOptions options;
+  options.max_candidates = 3;
+  EXPECT_EQ(SkeletonToTrees(graph.skeleton, options).size(), 3u);
+}
+
+TEST(SkeletonTreeTest, PureRingBecomesAChain) {
+  GraphBuilder graph;
+  const int n = 12;
+  for (int i = 0; i < n; ++i) graph.Add(std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n));
+  for (int i = 0; i < n; ++i) graph.Connect(i, (i + 1) % n);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  ASSERT_FALSE(trees.empty());
+  for (const SkeletonTree& candidate : trees) {
+    EXPECT_TRUE(candidate.tree.Check());
+    EXPECT_EQ(candidate.tree.NumVertices(), 2);
+  }
+}
+
+TEST(SkeletonTreeTest, SingleVertexIsIsolated) {
+  GraphBuilder graph;
+  graph.Add(0, 0);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  ASSERT_EQ(trees.size(), 1u);
+  EXPECT_EQ(trees[0].tree.NumVertices(), 1);
+  EXPECT_EQ(trees[0].tree.Vertex(0).label, "isolated");
+}
+
+TEST(SkeletonTreeTest, MalformedSkeletonThrowsNamingTheElement) {
+  GraphBuilder graph;
+  graph.Add(0, 0);
+  graph.Add(1, 0);
+  graph.Add(2, 0);
+  graph.Connect(0, 1);
+  try {
+    SkeletonToTrees(graph.skeleton);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not connected"), std::string::npos) << e.what();
+  }
+  graph.Connect(1, 5);
+  try {
+    SkeletonToTrees(graph.skeleton);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("edge 1"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SkeletonToTrees(CurveSkeleton()), std::invalid_argument);
+  SkeletonTreeOptions options;
+  options.max_candidates = 0;
+  EXPECT_THROW(SkeletonToTrees(graph.skeleton, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace poseinit
