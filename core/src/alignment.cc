@@ -1043,12 +1043,14 @@ struct Aligner::Impl::Builder {
           rest = impl.split_rest[k];
         }
       }
-      if (sub != 0) Child(view, impl.dviews.children[begin + t], sub);
+      if (sub != 0) Child(impl.dviews.children[begin + t], sub);
       current = rest;
     }
   }
 
-  void Child(int view, int child, int sub) {
+  // The data child `child` receives the chain set `sub`: either one chain
+  // starts on its up edge, or the edge is deleted and the set goes deeper.
+  void Child(int child, int sub) {
     const int sets = impl.NumSets();
     const double del = EdgeCost(impl.options.cost, 0.0, impl.dviews.up_weight[child]);
     const double via_delete =
@@ -1064,7 +1066,6 @@ struct Aligner::Impl::Builder {
         return;
       }
     }
-    (void)view;
     out->deleted_data_edges.push_back(DataEdge(impl.dviews.up_edge[child]));
     DataBlob(child, sub);
   }
