@@ -7,6 +7,7 @@ add_executable(poseinit
   run_hull.cc
   run_render.cc
   run_rig.cc
+  run_skeleton.cc
   run_synth.cc
 )
 target_link_libraries(poseinit PRIVATE poseinit::pipeline poseinit::visualhull poseinit::core CLI11::CLI11

@@ -13,6 +13,7 @@ int RunBench(int argc, char** argv);
 int RunHull(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunRig(int argc, char** argv);
+int RunSkeleton(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 
 }  // namespace poseinit

@@ -31,6 +31,8 @@ const std::vector<Command>& Commands() {
        "render a mesh's silhouettes through a camera set"},
       {"hull", &poseinit::RunHull,
        "carve the visual hull of a silhouette set into a closed mesh"},
+      {"skeleton", &poseinit::RunSkeleton,
+       "curve skeleton of a closed mesh and its data tree"},
       {"bench", &poseinit::RunBench,
        "benchmarks: 'bench align' (the paper's Fig. 3)"},
   };

@@ -4,11 +4,12 @@ add_library(poseinit_pipeline
   src/bench_render.cc
   src/bench_synth.cc
   src/plot.cc
+  src/skeleton_io.cc
 )
 add_library(poseinit::pipeline ALIAS poseinit_pipeline)
 target_include_directories(poseinit_pipeline PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(poseinit_pipeline
-  PUBLIC poseinit::core poseinit::visualhull
+  PUBLIC poseinit::core poseinit::skeleton poseinit::visualhull
   PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(poseinit_pipeline PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -45,4 +45,12 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
   add_dependencies(cli_tests poseinit)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(skeleton_cli_tests e2e/skeleton_cli_test.cc)
+  target_link_libraries(skeleton_cli_tests PRIVATE poseinit::core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(skeleton_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(skeleton_cli_tests poseinit)
+  gtest_discover_tests(skeleton_cli_tests DISCOVERY_TIMEOUT 60)
 endif()

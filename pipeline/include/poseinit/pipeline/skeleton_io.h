@@ -1,0 +1,51 @@
+// Copyright poseinit authors. The outputs of 'poseinit skeleton': the data
+// tree JSON (with polylines, radii, options and timings) and a PLY of the
+// curve skeleton that MeshLab opens.
+#pragma once
+
+#include <string>
+
+#include "poseinit/skeleton/mcf_skeleton.h"
+#include "poseinit/skeleton/skeleton_tree.h"
+
+namespace poseinit {
+
+/// What was run to make a data tree, recorded in its JSON.
+struct SkeletonRunInfo {
+  /// The mesh the skeleton was computed from (as given on the command line).
+  std::string mesh_path;
+  /// Vertices and faces of that mesh.
+  int num_mesh_vertices = 0;
+  int num_mesh_faces = 0;
+  /// Options of the skeleton and of the tree.
+  SkeletonOptions skeleton_options;
+  SkeletonTreeOptions tree_options;
+  /// Candidate trees made (more than one when the skeleton has loops), and
+  /// which of them is written (0-based).
+  int num_candidates = 1;
+  int candidate_index = 0;
+  /// Wall-clock times, seconds.
+  double read_seconds = 0.0;
+  double skeleton_seconds = 0.0;
+  double tree_seconds = 0.0;
+};
+
+/// The tree JSON exactly as TreeToJson writes it (schema_version 1, so
+/// ParseTreeJson reads it as a tree), plus: "radius" on every vertex (mesh
+/// units); "polyline" ([[x, y, z], ...], from u to v, both ends included)
+/// on every edge; "source" {mesh, vertices, faces, skeleton_vertices,
+/// skeleton_edges}; "options" {skeleton: {...}, tree: {...}}; "candidates"
+/// {count, index, loops_broken, cuts}; "timings" {read_s, skeleton_s,
+/// tree_s}. `indent` < 0: one line.
+std::string DataTreeJson(const SkeletonTree& tree, const CurveSkeleton& skeleton,
+                         const SkeletonRunInfo& info, int indent = 2);
+
+/// Writes the skeleton as an ASCII PLY: element vertex (float x y z, uchar
+/// red green blue) and element edge (int vertex1 vertex2). Skeleton
+/// vertices at the positions of the tree's leaves are red, at its
+/// junctions blue, all others (chain points) grey. Throws
+/// std::invalid_argument naming `path` when it cannot be written.
+void WriteSkeletonPly(const std::string& path, const CurveSkeleton& skeleton,
+                      const SkeletonTree& tree);
+
+}  // namespace poseinit
