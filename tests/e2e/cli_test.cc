@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "poseinit/core/alignment.h"
 #include "poseinit/core/alignment_check.h"
 #include "poseinit/core/body_model.h"
@@ -20,64 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using testing_cli::RunResult;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-class CliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("poseinit_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path Write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-
-  RunResult Run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt";
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string command = std::string("'") + POSEINIT_EXE + "' " + args +
-                                " >'" + out.string() + "' 2>'" + err.string() +
-                                "' </dev/null";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = Slurp(out);
-    result.err = Slurp(err);
-    return result;
-  }
-
-  // A failed run: non-zero exit, exactly one line on stderr that contains
-  // `needle` (the file name, say), nothing on stdout.
-  void ExpectOneLineError(const RunResult& result, const std::string& needle,
-                          const std::string& problem) {
-    EXPECT_NE(result.exit_code, 0);
-    EXPECT_NE(result.exit_code, -1) << "crashed";
-    EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1)
-        << result.err;
-    EXPECT_NE(result.err.find(needle), std::string::npos) << result.err;
-    EXPECT_NE(result.err.find(problem), std::string::npos) << result.err;
-    EXPECT_TRUE(result.out.empty()) << result.out;
-  }
-
-  fs::path dir_;
-};
+class CliTest : public testing_cli::CliFixture {};
 
 const char* kGoodData = R"({"schema_version": 1, "root": 10,
   "vertices": [{"id": 10}, {"id": 11}, {"id": 12}, {"id": 13}],
