@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -109,8 +110,20 @@ int RunEvaluate(int argc, char** argv) {
                  "MIN,MAX: a failed frame's hull is to blame when its volume over the true "
                  "volume is outside [MIN, MAX]")
       ->capture_default_str();
+  app.add_option("--skeleton-cache", options.label.skeleton_cache,
+                 "a folder for the curve skeletons (made if missing): a skeleton computed once "
+                 "is read back in later runs, so that runs which differ only after the "
+                 "skeleton compare on identical skeletons (CGAL's varies run to run)");
   CLI11_PARSE(app, argc, argv);
 
+  if (!options.label.skeleton_cache.empty()) {
+    std::error_code error;
+    std::filesystem::create_directories(options.label.skeleton_cache, error);
+    if (error || !std::filesystem::is_directory(options.label.skeleton_cache)) {
+      throw std::invalid_argument("--skeleton-cache: " + options.label.skeleton_cache +
+                                  ": cannot make the folder");
+    }
+  }
   if (!options.meshes_dir.empty()) {
     for (const char* option : {"--views", "--noise", "--resolution", "--subjects", "--shapes"}) {
       if (app.count(option) > 0) {

@@ -42,6 +42,7 @@ if(NOT POSEINIT_CORE_ONLY)
     pipeline/mesh_prep_test.cc
     pipeline/overlay_test.cc
     pipeline/score_test.cc
+    pipeline/skeleton_cache_test.cc
     pipeline/tree_choice_test.cc
   )
   target_link_libraries(pipeline_tests PRIVATE poseinit::pipeline poseinit::core

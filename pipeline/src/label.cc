@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -14,6 +15,7 @@
 
 #include "poseinit/core/alignment_check.h"
 #include "poseinit/core/body_model.h"
+#include "poseinit/pipeline/skeleton_io.h"
 #include "poseinit/pipeline/subject.h"
 
 namespace poseinit {
@@ -168,10 +170,19 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
 
   // Skeleton and trees.
   auto start = Clock::now();
-  try {
-    result->skeleton = ComputeCurveSkeleton(mesh.vertices, mesh.faces, options.skeleton);
-  } catch (const std::invalid_argument& error) {
-    throw std::invalid_argument(source + ": " + error.what());
+  const std::string cache_path =
+      options.skeleton_cache.empty()
+          ? ""
+          : (std::filesystem::path(options.skeleton_cache) /
+             SkeletonCacheName(mesh.vertices, mesh.faces, options.skeleton))
+                .string();
+  if (cache_path.empty() || !ReadCachedSkeleton(cache_path, &result->skeleton)) {
+    try {
+      result->skeleton = ComputeCurveSkeleton(mesh.vertices, mesh.faces, options.skeleton);
+    } catch (const std::invalid_argument& error) {
+      throw std::invalid_argument(source + ": " + error.what());
+    }
+    if (!cache_path.empty()) WriteCachedSkeleton(cache_path, result->skeleton);
   }
   result->timings_ms.push_back({"skeleton", MillisecondsSince(start)});
   start = Clock::now();

@@ -1,10 +1,15 @@
 // Copyright poseinit authors. The outputs of 'poseinit skeleton'.
 #include "poseinit/pipeline/skeleton_io.h"
 
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "poseinit/core/json_io.h"
@@ -13,6 +18,37 @@ namespace poseinit {
 namespace {
 
 nlohmann::json Point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+
+// 64-bit FNV-1a over raw bytes.
+class Fnv1a {
+ public:
+  void Add(const void* data, size_t size) {
+    const unsigned char* bytes = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < size; ++i) {
+      hash_ = (hash_ ^ bytes[i]) * 1099511628211ull;
+    }
+  }
+  template <typename T>
+  void Add(const T& value) {
+    Add(&value, sizeof(value));
+  }
+  uint64_t hash() const { return hash_; }
+
+ private:
+  uint64_t hash_ = 14695981039346656037ull;
+};
+
+constexpr char kCacheMagic[] = "poseinit skeleton cache 1\n";
+
+template <typename T>
+void Put(std::ostream& out, const T& value) {
+  out.write(reinterpret_cast<const char*>(&value), sizeof(value));
+}
+
+template <typename T>
+bool Get(std::istream& in, T* value) {
+  return static_cast<bool>(in.read(reinterpret_cast<char*>(value), sizeof(*value)));
+}
 
 }  // namespace
 
@@ -32,6 +68,106 @@ std::string SkeletonOptionsJson(const SkeletonOptions& s, const SkeletonTreeOpti
         {"merge_radius_factor", t.merge_radius_factor},
         {"max_candidates", t.max_candidates}}}};
   return json.dump();
+}
+
+std::string SkeletonCacheName(const SkeletonMeshVertices& vertices,
+                              const SkeletonMeshFaces& faces, const SkeletonOptions& options) {
+  Fnv1a hash;
+  hash.Add(static_cast<int64_t>(vertices.rows()));
+  hash.Add(vertices.data(), sizeof(double) * vertices.size());
+  hash.Add(static_cast<int64_t>(faces.rows()));
+  hash.Add(faces.data(), sizeof(int) * faces.size());
+  hash.Add(options.max_triangle_angle);
+  hash.Add(options.min_edge_length);
+  hash.Add(options.quality_speed_tradeoff);
+  hash.Add(options.medially_centered_speed_tradeoff);
+  hash.Add(options.area_variation_factor);
+  hash.Add(options.max_iterations);
+  hash.Add(options.is_medially_centered);
+  hash.Add(options.max_vertices);
+  char name[32];
+  std::snprintf(name, sizeof(name), "%016llx.skel",
+                static_cast<unsigned long long>(hash.hash()));
+  return name;
+}
+
+bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  const auto bad = [&path](const std::string& why) {
+    return std::invalid_argument(path + ": not a skeleton cache file (" + why + ")");
+  };
+  std::string magic(sizeof(kCacheMagic) - 1, '\0');
+  if (!in.read(magic.data(), magic.size()) || magic != kCacheMagic) throw bad("header");
+  int64_t num_vertices = 0;
+  int64_t num_edges = 0;
+  if (!Get(in, &num_vertices) || !Get(in, &num_edges) || num_vertices < 0 || num_edges < 0 ||
+      num_vertices > 100000000 || num_edges > 100000000) {
+    throw bad("counts");
+  }
+  CurveSkeleton read;
+  read.positions.resize(num_vertices);
+  read.radius.resize(num_vertices);
+  read.mesh_vertices.resize(num_vertices);
+  read.edges.resize(num_edges);
+  for (int64_t i = 0; i < num_vertices; ++i) {
+    Eigen::Vector3d& p = read.positions[i];
+    int64_t count = 0;
+    if (!Get(in, &p.x()) || !Get(in, &p.y()) || !Get(in, &p.z()) || !Get(in, &read.radius[i]) ||
+        !Get(in, &count) || count < 0 || count > 100000000) {
+      throw bad("vertex " + std::to_string(i));
+    }
+    read.mesh_vertices[i].resize(count);
+    for (int& v : read.mesh_vertices[i]) {
+      if (!Get(in, &v)) throw bad("vertex " + std::to_string(i));
+    }
+  }
+  for (std::array<int, 2>& e : read.edges) {
+    if (!Get(in, &e[0]) || !Get(in, &e[1]) || e[0] < 0 || e[1] < 0 || e[0] >= num_vertices ||
+        e[1] >= num_vertices) {
+      throw bad("edges");
+    }
+  }
+  char extra = 0;
+  if (in.read(&extra, 1)) throw bad("trailing bytes");
+  *skeleton = std::move(read);
+  return true;
+}
+
+void WriteCachedSkeleton(const std::string& path, const CurveSkeleton& skeleton) {
+  std::ostringstream unique;
+  unique << path << ".tmp" << std::this_thread::get_id();
+  const std::string temporary = unique.str();
+  {
+    std::ofstream out(temporary, std::ios::binary);
+    if (!out) throw std::invalid_argument(path + ": cannot write the skeleton cache file");
+    out.write(kCacheMagic, sizeof(kCacheMagic) - 1);
+    Put(out, static_cast<int64_t>(skeleton.positions.size()));
+    Put(out, static_cast<int64_t>(skeleton.edges.size()));
+    for (size_t i = 0; i < skeleton.positions.size(); ++i) {
+      const Eigen::Vector3d& p = skeleton.positions[i];
+      Put(out, p.x());
+      Put(out, p.y());
+      Put(out, p.z());
+      Put(out, i < skeleton.radius.size() ? skeleton.radius[i] : 0.0);
+      const std::vector<int> none;
+      const std::vector<int>& collapsed =
+          i < skeleton.mesh_vertices.size() ? skeleton.mesh_vertices[i] : none;
+      Put(out, static_cast<int64_t>(collapsed.size()));
+      for (const int v : collapsed) Put(out, v);
+    }
+    for (const std::array<int, 2>& e : skeleton.edges) {
+      Put(out, e[0]);
+      Put(out, e[1]);
+    }
+    if (!out.flush()) throw std::invalid_argument(path + ": cannot write the skeleton cache file");
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, error);
+    throw std::invalid_argument(path + ": cannot write the skeleton cache file");
+  }
 }
 
 int NearestSkeletonVertex(const CurveSkeleton& skeleton, const Eigen::Vector3d& p) {

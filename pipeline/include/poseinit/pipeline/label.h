@@ -54,6 +54,13 @@ struct LabelOptions {
   SkeletonTreeOptions tree;
   /// Threads for the hull (0: one per core).
   int num_threads = 0;
+  /// A folder of curve skeletons kept by SkeletonCacheName (the mesh's and
+  /// the skeleton options' hash): a skeleton found there is read instead of
+  /// computed, one computed is written there. CGAL's skeleton varies from
+  /// run to run with memory layout; with a cache two runs of `evaluate`
+  /// that differ only after the skeleton compare on identical skeletons.
+  /// Empty: none.
+  std::string skeleton_cache;
   /// True when the options are usable; otherwise false with the reason.
   bool Check(std::string* why = nullptr) const;
 };

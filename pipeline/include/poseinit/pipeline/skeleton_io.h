@@ -77,6 +77,23 @@ std::string DataTreeJson(const SkeletonTree& tree, const CurveSkeleton& skeleton
 std::string SkeletonOptionsJson(const SkeletonOptions& skeleton,
                                 const SkeletonTreeOptions& tree);
 
+/// The file name, in a skeleton cache folder, of the curve skeleton of this
+/// mesh with these options: a 64-bit FNV-1a hash of the vertices, the faces
+/// and every option, in hex, with ".skel" ("3f2a...c1.skel").
+std::string SkeletonCacheName(const SkeletonMeshVertices& vertices,
+                              const SkeletonMeshFaces& faces, const SkeletonOptions& options);
+
+/// Reads a skeleton written by WriteCachedSkeleton. False when `path` does
+/// not exist; throws std::invalid_argument naming `path` when it exists but
+/// is not a whole, consistent skeleton file.
+bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton);
+
+/// Writes `skeleton` to `path` exactly (binary, doubles as they are), by way
+/// of a temporary file renamed into place, so that parallel writers and
+/// readers never see half a file. Throws std::invalid_argument naming `path`
+/// when it cannot be written.
+void WriteCachedSkeleton(const std::string& path, const CurveSkeleton& skeleton);
+
 /// Index of the skeleton vertex nearest to `p`, or -1 for an empty skeleton.
 int NearestSkeletonVertex(const CurveSkeleton& skeleton, const Eigen::Vector3d& p);
 

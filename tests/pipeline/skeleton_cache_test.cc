@@ -1,0 +1,138 @@
+// Copyright poseinit authors. The skeleton cache: exact round trip, file
+// names from the mesh and the options, bad files, and labelling that reads
+// back the same skeleton.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "poseinit/pipeline/label.h"
+#include "poseinit/pipeline/skeleton_io.h"
+#include "poseinit/visualhull/synthetic_human.h"
+#include "../visualhull/test_util.h"
+
+namespace poseinit {
+namespace {
+
+std::filesystem::path TestDir(const std::string& name) {
+  return testing_util::TestDir("skeleton_cache_test_", name, /*fresh=*/true);
+}
+
+CurveSkeleton Sample() {
+  CurveSkeleton skeleton;
+  skeleton.positions = {{0.1, 0.2, 0.3}, {1.0 / 3.0, -2.5e-7, 4}, {5, 6, 7}};
+  skeleton.radius = {0.01, 0.02, 1.0 / 7.0};
+  skeleton.edges = {{0, 1}, {1, 2}};
+  skeleton.mesh_vertices = {{0, 4}, {}, {1, 2, 3}};
+  return skeleton;
+}
+
+TEST(SkeletonCacheTest, RoundTripIsExact) {
+  const std::string path = (TestDir("round_trip") / "a.skel").string();
+  const CurveSkeleton written = Sample();
+  WriteCachedSkeleton(path, written);
+  CurveSkeleton read;
+  ASSERT_TRUE(ReadCachedSkeleton(path, &read));
+  ASSERT_EQ(read.positions.size(), written.positions.size());
+  for (size_t i = 0; i < written.positions.size(); ++i) {
+    EXPECT_EQ(read.positions[i], written.positions[i]);
+    EXPECT_EQ(read.radius[i], written.radius[i]);
+    EXPECT_EQ(read.mesh_vertices[i], written.mesh_vertices[i]);
+  }
+  EXPECT_EQ(read.edges, written.edges);
+  // No temporary file is left beside it.
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST(SkeletonCacheTest, MissingFileIsNotAnError) {
+  CurveSkeleton read = Sample();
+  EXPECT_FALSE(ReadCachedSkeleton((TestDir("missing") / "none.skel").string(), &read));
+  EXPECT_EQ(read.positions.size(), 3u);  // untouched
+}
+
+TEST(SkeletonCacheTest, BadFilesAreRefusedNamingThem) {
+  const std::filesystem::path dir = TestDir("bad");
+  const std::string good = (dir / "good.skel").string();
+  WriteCachedSkeleton(good, Sample());
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto write = [&](const std::string& name, const std::string& content) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path, std::ios::binary) << content;
+    return path;
+  };
+  const std::string truncated = write("truncated.skel", bytes.substr(0, bytes.size() - 3));
+  const std::string longer = write("longer.skel", bytes + "x");
+  const std::string text = write("text.skel", "{\"not\": \"a skeleton\"}\n");
+  std::string bad_edge = bytes;
+  bad_edge[bad_edge.size() - 4] = 9;  // the last edge's second end: vertex 9 of 3
+  const std::string out_of_range = write("edge.skel", bad_edge);
+  for (const std::string& path : {truncated, longer, text, out_of_range}) {
+    CurveSkeleton read;
+    const std::string message =
+        testing_util::ErrorOf([&]() { ReadCachedSkeleton(path, &read); });
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("not a skeleton cache file"), std::string::npos) << message;
+  }
+  EXPECT_NE(testing_util::ErrorOf([&]() {
+              WriteCachedSkeleton((dir / "no_such_folder" / "a.skel").string(), Sample());
+            }).find("cannot write"),
+            std::string::npos);
+}
+
+TEST(SkeletonCacheTest, NameDependsOnTheMeshAndTheOptions) {
+  SkeletonMeshVertices vertices(4, 3);
+  vertices << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  SkeletonMeshFaces faces(4, 3);
+  faces << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const SkeletonOptions options;
+  const std::string name = SkeletonCacheName(vertices, faces, options);
+  EXPECT_EQ(name.size(), 16u + 5u);
+  EXPECT_EQ(name.substr(16), ".skel");
+  EXPECT_EQ(SkeletonCacheName(vertices, faces, options), name);
+  SkeletonMeshVertices moved = vertices;
+  moved(3, 2) = 1.0 + 1e-12;
+  EXPECT_NE(SkeletonCacheName(moved, faces, options), name);
+  SkeletonMeshFaces flipped = faces;
+  std::swap(flipped(0, 1), flipped(0, 2));
+  EXPECT_NE(SkeletonCacheName(vertices, flipped, options), name);
+  SkeletonOptions other = options;
+  other.max_iterations = 499;
+  EXPECT_NE(SkeletonCacheName(vertices, faces, other), name);
+  other = options;
+  other.is_medially_centered = false;
+  EXPECT_NE(SkeletonCacheName(vertices, faces, other), name);
+}
+
+TEST(SkeletonCacheTest, LabellingReadsBackTheSameSkeleton) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("walking"), BodyShape());
+  LabelOptions options;
+  options.skeleton_cache = TestDir("label").string();
+  const LabelResult first = LabelMesh(human.mesh, "walking", options);
+  const std::filesystem::path file =
+      std::filesystem::path(options.skeleton_cache) /
+      SkeletonCacheName(first.skeleton_mesh.vertices, first.skeleton_mesh.faces,
+                        options.skeleton);
+  ASSERT_TRUE(std::filesystem::exists(file));
+  const LabelResult second = LabelMesh(human.mesh, "walking", options);
+  ASSERT_EQ(second.skeleton.positions.size(), first.skeleton.positions.size());
+  for (size_t i = 0; i < first.skeleton.positions.size(); ++i) {
+    EXPECT_EQ(second.skeleton.positions[i], first.skeleton.positions[i]);
+  }
+  ASSERT_EQ(second.labels.size(), first.labels.size());
+  for (size_t i = 0; i < first.labels.size(); ++i) {
+    EXPECT_EQ(second.labels[i].found, first.labels[i].found);
+    EXPECT_EQ(second.labels[i].position, first.labels[i].position) << first.labels[i].name;
+  }
+  EXPECT_EQ(second.subject.facing, first.subject.facing);
+}
+
+}  // namespace
+}  // namespace poseinit
