@@ -125,16 +125,18 @@ Graph PruneSpurs(const Graph& graph, double factor) {
   const auto adjacency = Adjacency(graph);
   std::vector<bool> is_node;
   const std::vector<Chain> chains = FindChains(graph, adjacency, &is_node);
-  // Spurs by junction: (length, chain index, which end is the junction).
-  std::map<int, std::vector<std::array<double, 3>>> spurs;
+  // Spurs by junction: (reach, chain index), the reach being the chain's
+  // length plus the local radius at its end point: how far from the
+  // junction the spur's end ball reaches.
+  std::map<int, std::vector<std::pair<double, int>>> spurs;
   for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
     const Chain& chain = chains[c];
     const int degree_front = static_cast<int>(adjacency[chain.front()].size());
     const int degree_back = static_cast<int>(adjacency[chain.back()].size());
     if (degree_front >= 3 && degree_back == 1) {
-      spurs[chain.front()].push_back({chain.length, double(c), 0});
+      spurs[chain.front()].push_back({chain.length + graph.radius[chain.back()], c});
     } else if (degree_back >= 3 && degree_front == 1) {
-      spurs[chain.back()].push_back({chain.length, double(c), 1});
+      spurs[chain.back()].push_back({chain.length + graph.radius[chain.front()], c});
     }
   }
   std::vector<bool> vertex_removed(graph.positions.size(), false);
@@ -142,9 +144,15 @@ Graph PruneSpurs(const Graph& graph, double factor) {
   for (auto& [junction, list] : spurs) {
     std::sort(list.begin(), list.end());
     int degree = static_cast<int>(adjacency[junction].size());
-    for (const auto& spur : list) {
-      if (degree <= 2 || !(spur[0] < factor * graph.radius[junction])) break;
-      const Chain& chain = chains[static_cast<int>(spur[1])];
+    for (const auto& [reach, c] : list) {
+      const Chain& chain = chains[c];
+      if (degree <= 2) break;
+      // A bump (its end's ball inside the junction's), or a stub too short
+      // to have a ball of its own.
+      if (!(reach < factor * graph.radius[junction]) &&
+          !(chain.length < 0.25 * factor * graph.radius[junction])) {
+        continue;
+      }
       for (int v : chain.vertices) vertex_removed[v] = v != junction;
       for (int e : chain.edges) edge_removed[e] = true;
       --degree;

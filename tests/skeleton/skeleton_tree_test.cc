@@ -90,7 +90,9 @@ TEST(SkeletonTreeTest, ShortSpurIsPrunedOnlyWhenAsked) {
   const int centre = graph.Add(0, 0);
   graph.Chain(centre, 1, 0, 4);
   graph.Chain(centre, -1, 0, 4);
-  graph.Chain(centre, 0, 0.05, 2);  // spur shorter than the radius
+  graph.radius = 0.03;
+  // A bump: 0.05 long, its end's ball (0.05 + 0.03) inside the junction's.
+  graph.Chain(centre, 0, 0.05, 2);
   const auto pruned = SkeletonToTrees(graph.skeleton);
   ASSERT_EQ(pruned.size(), 1u);
   EXPECT_EQ(pruned[0].tree.NumVertices(), 2);
@@ -101,10 +103,35 @@ TEST(SkeletonTreeTest, ShortSpurIsPrunedOnlyWhenAsked) {
   EXPECT_EQ(kept[0].tree.NumVertices(), 4);
 }
 
+TEST(SkeletonTreeTest, HeadOnBroadShouldersIsKept) {
+  // Shoulders of local radius 0.2 and a head chain 0.16 long (shorter than
+  // that radius) ending in a ball of radius 0.1: the head reaches 0.26 from
+  // the junction, beyond the shoulders' ball, and is a limb.
+  GraphBuilder graph;
+  graph.radius = 0.2;
+  const int shoulders = graph.Add(0, 1.3);
+  graph.radius = 0.05;
+  graph.Chain(shoulders, 0.7, 1.3, 7);
+  graph.Chain(shoulders, -0.7, 1.3, 7);
+  graph.Chain(shoulders, 0, 0.5, 8);
+  graph.radius = 0.1;
+  graph.Chain(shoulders, 0, 1.46, 4);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  ASSERT_EQ(trees.size(), 1u);
+  EXPECT_EQ(CountLabel(trees[0].tree, "leaf"), 4);
+  // The same chain ending in a ball of 0.03 is a bump and goes.
+  for (int v = static_cast<int>(graph.skeleton.radius.size()) - 4;
+       v < static_cast<int>(graph.skeleton.radius.size()); ++v) {
+    graph.skeleton.radius[v] = 0.03;
+  }
+  EXPECT_EQ(CountLabel(SkeletonToTrees(graph.skeleton)[0].tree, "leaf"), 3);
+}
+
 TEST(SkeletonTreeTest, PruningKeepsTwoChainsAtAJunction) {
   GraphBuilder graph;
   graph.radius = 1.0;
   const int centre = graph.Add(0, 0);
+  graph.radius = 0.05;
   graph.Chain(centre, 0.1, 0, 2);
   graph.Chain(centre, -0.2, 0, 2);
   graph.Chain(centre, 0, 0.3, 2);

@@ -16,10 +16,15 @@ namespace poseinit {
 /// Options of SkeletonToTrees. The clean-up is light on purpose: the
 /// alignment absorbs spurious branches and split junctions.
 struct SkeletonTreeOptions {
-  /// A spur (a chain from a junction to an end point) shorter than this
-  /// factor times the local radius at its junction is pruned; spurs of one
-  /// junction go shortest first, and a junction keeps at least two chains.
-  /// One pass, on the skeleton as given. 0: no pruning.
+  /// A spur (a chain from a junction to an end point) is pruned when its
+  /// length plus the local radius at its end point is less than this
+  /// factor times the local radius at its junction: at 1, when the end's
+  /// ball lies inside the junction's, a bump of the surface rather than a
+  /// limb (a head on broad shoulders is shorter than the shoulders' radius
+  /// but reaches beyond it); and when it is shorter than a quarter of that
+  /// (a stub at the junction). Spurs of one junction go least reach first,
+  /// and a junction keeps at least two chains. One pass, on the skeleton
+  /// as given. 0: no pruning.
   double spur_radius_factor = 1.0;
   /// Two junctions joined by a chain shorter than this factor times the
   /// larger of their local radii are merged into one, at their mean
