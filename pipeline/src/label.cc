@@ -211,7 +211,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // The up prior as forbidden pairs: the head only in the upper half of
   // the shape, the feet only in the lower half; and, for each placement t
   // of the torso on a data vertex that is not a leaf, the head at least
-  // 0.03 of the height above t and the crotch not above it. The best
+  // 0.06 of the height above t and the crotch not above it. The best
   // placement wins (a few runs of about 20 us each).
   const auto height_of = [&](const TreeVertex& d) { return ToEigen(*d.position).dot(subject.up); };
   int torso_id = -1;
@@ -254,7 +254,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       for (const TreeVertex& d : data.Vertices()) {
         if (d.id != torso.id) constraints.forbidden.push_back({torso_id, d.id});
         if (!d.position) continue;
-        if (head_id >= 0 && height_of(d) < height_of(torso) + 0.03 * subject.height) {
+        if (head_id >= 0 && height_of(d) < height_of(torso) + 0.06 * subject.height) {
           constraints.forbidden.push_back({head_id, d.id});
         }
         if (crotch_id >= 0 && height_of(d) > height_of(torso)) {
