@@ -120,8 +120,9 @@ int RunEvaluate(int argc, char** argv) {
     std::error_code error;
     std::filesystem::create_directories(options.label.skeleton_cache, error);
     if (error || !std::filesystem::is_directory(options.label.skeleton_cache)) {
-      throw std::invalid_argument("--skeleton-cache: " + options.label.skeleton_cache +
-                                  ": cannot make the folder");
+      throw std::invalid_argument(
+          "--skeleton-cache: " + options.label.skeleton_cache + ": cannot make the folder (" +
+          (error ? error.message() : std::string("a file of that name is in the way")) + ")");
     }
   }
   if (!options.meshes_dir.empty()) {

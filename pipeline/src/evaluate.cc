@@ -1225,6 +1225,8 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
   options["limbs"] = o.rule.limbs;
   options["gallery"] = o.gallery_size;
   options["threads"] = o.num_threads;
+  // With a cache the skeleton times are mostly those of reading it.
+  options["skeleton_cache"] = o.label.skeleton_cache;
   const auto number = [](double v) -> nlohmann::ordered_json {
     if (std::isfinite(v)) return v;
     return nullptr;

@@ -1,15 +1,20 @@
 // Copyright poseinit authors. The outputs of 'poseinit skeleton'.
 #include "poseinit/pipeline/skeleton_io.h"
 
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "poseinit/core/json_io.h"
@@ -73,6 +78,9 @@ std::string SkeletonOptionsJson(const SkeletonOptions& s, const SkeletonTreeOpti
 std::string SkeletonCacheName(const SkeletonMeshVertices& vertices,
                               const SkeletonMeshFaces& faces, const SkeletonOptions& options) {
   Fnv1a hash;
+  // The file format's version (in the magic line) too: a new format, or a
+  // new skeleton algorithm with a new version, gets new names.
+  hash.Add(kCacheMagic, sizeof(kCacheMagic) - 1);
   hash.Add(static_cast<int64_t>(vertices.rows()));
   hash.Add(vertices.data(), sizeof(double) * vertices.size());
   hash.Add(static_cast<int64_t>(faces.rows()));
@@ -92,19 +100,37 @@ std::string SkeletonCacheName(const SkeletonMeshVertices& vertices,
 }
 
 bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) return false;
   const auto bad = [&path](const std::string& why) {
     return std::invalid_argument(path + ": not a skeleton cache file (" + why + ")");
   };
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  std::ifstream in(path, std::ios::binary);
+  if (error || !in) {
+    throw std::invalid_argument(path + ": cannot read the skeleton cache file (" +
+                                (error ? error.message() : std::strerror(errno)) + ")");
+  }
   std::string magic(sizeof(kCacheMagic) - 1, '\0');
   if (!in.read(magic.data(), magic.size()) || magic != kCacheMagic) throw bad("header");
+  // Sizes in bytes: a vertex is 3 + 1 doubles and a count, then its mesh
+  // vertices; an edge two ints. Counts are checked against what the file
+  // holds before anything is allocated.
+  constexpr uintmax_t kVertexBytes = 4 * sizeof(double) + sizeof(int64_t);
+  constexpr uintmax_t kEdgeBytes = 2 * sizeof(int);
   int64_t num_vertices = 0;
   int64_t num_edges = 0;
-  if (!Get(in, &num_vertices) || !Get(in, &num_edges) || num_vertices < 0 || num_edges < 0 ||
-      num_vertices > 100000000 || num_edges > 100000000) {
+  uintmax_t left = size - magic.size() - 2 * sizeof(int64_t);
+  if (size < magic.size() + 2 * sizeof(int64_t) || !Get(in, &num_vertices) ||
+      !Get(in, &num_edges) || num_vertices < 0 || num_edges < 0 ||
+      static_cast<uintmax_t>(num_vertices) > left / kVertexBytes ||
+      static_cast<uintmax_t>(num_edges) > left / kEdgeBytes ||
+      static_cast<uintmax_t>(num_vertices) * kVertexBytes +
+              static_cast<uintmax_t>(num_edges) * kEdgeBytes > left) {
     throw bad("counts");
   }
+  left -= static_cast<uintmax_t>(num_vertices) * kVertexBytes +
+          static_cast<uintmax_t>(num_edges) * kEdgeBytes;
   CurveSkeleton read;
   read.positions.resize(num_vertices);
   read.radius.resize(num_vertices);
@@ -114,12 +140,14 @@ bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton) {
     Eigen::Vector3d& p = read.positions[i];
     int64_t count = 0;
     if (!Get(in, &p.x()) || !Get(in, &p.y()) || !Get(in, &p.z()) || !Get(in, &read.radius[i]) ||
-        !Get(in, &count) || count < 0 || count > 100000000) {
+        !Get(in, &count) || count < 0 || static_cast<uintmax_t>(count) > left / sizeof(int) ||
+        !p.allFinite() || !(read.radius[i] >= 0 && std::isfinite(read.radius[i]))) {
       throw bad("vertex " + std::to_string(i));
     }
+    left -= static_cast<uintmax_t>(count) * sizeof(int);
     read.mesh_vertices[i].resize(count);
     for (int& v : read.mesh_vertices[i]) {
-      if (!Get(in, &v)) throw bad("vertex " + std::to_string(i));
+      if (!Get(in, &v) || v < 0) throw bad("vertex " + std::to_string(i));
     }
   }
   for (std::array<int, 2>& e : read.edges) {
@@ -135,12 +163,19 @@ bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton) {
 }
 
 void WriteCachedSkeleton(const std::string& path, const CurveSkeleton& skeleton) {
-  std::ostringstream unique;
-  unique << path << ".tmp" << std::this_thread::get_id();
-  const std::string temporary = unique.str();
+  // A temporary name of this process and call, renamed into place: a
+  // reader sees the old file or the new one, never half of one.
+  static std::atomic<uint64_t> counter{0};
+  const std::string temporary = path + ".tmp" + std::to_string(::getpid()) + "_" +
+                                std::to_string(counter.fetch_add(1));
+  const auto fail = [&path, &temporary](const std::string& why) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    return std::invalid_argument(path + ": cannot write the skeleton cache file (" + why + ")");
+  };
   {
     std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw std::invalid_argument(path + ": cannot write the skeleton cache file");
+    if (!out) throw fail(std::strerror(errno));
     out.write(kCacheMagic, sizeof(kCacheMagic) - 1);
     Put(out, static_cast<int64_t>(skeleton.positions.size()));
     Put(out, static_cast<int64_t>(skeleton.edges.size()));
@@ -160,14 +195,12 @@ void WriteCachedSkeleton(const std::string& path, const CurveSkeleton& skeleton)
       Put(out, e[0]);
       Put(out, e[1]);
     }
-    if (!out.flush()) throw std::invalid_argument(path + ": cannot write the skeleton cache file");
+    out.close();
+    if (!out) throw fail(std::strerror(errno));
   }
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::filesystem::remove(temporary, error);
-    throw std::invalid_argument(path + ": cannot write the skeleton cache file");
-  }
+  if (error) throw fail(error.message());
 }
 
 int NearestSkeletonVertex(const CurveSkeleton& skeleton, const Eigen::Vector3d& p) {

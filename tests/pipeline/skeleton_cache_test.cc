@@ -71,10 +71,20 @@ TEST(SkeletonCacheTest, BadFilesAreRefusedNamingThem) {
   const std::string truncated = write("truncated.skel", bytes.substr(0, bytes.size() - 3));
   const std::string longer = write("longer.skel", bytes + "x");
   const std::string text = write("text.skel", "{\"not\": \"a skeleton\"}\n");
+  // A vertex count far beyond the file's 3 vertices: refused before
+  // anything is allocated.
+  std::string huge = bytes;
+  const size_t counts_at = std::string("poseinit skeleton cache 1\n").size();
+  huge[counts_at + 7] = 0x10;  // the top byte of the vertex count
+  const std::string too_many = write("huge.skel", huge);
+  std::string nan_radius = bytes;
+  for (size_t k = 0; k < 8; ++k) nan_radius[counts_at + 16 + 24 + k] = '\xff';
+  const std::string not_finite = write("nan.skel", nan_radius);
   std::string bad_edge = bytes;
   bad_edge[bad_edge.size() - 4] = 9;  // the last edge's second end: vertex 9 of 3
   const std::string out_of_range = write("edge.skel", bad_edge);
-  for (const std::string& path : {truncated, longer, text, out_of_range}) {
+  for (const std::string& path :
+       {truncated, longer, text, out_of_range, too_many, not_finite}) {
     CurveSkeleton read;
     const std::string message =
         testing_util::ErrorOf([&]() { ReadCachedSkeleton(path, &read); });
@@ -116,22 +126,41 @@ TEST(SkeletonCacheTest, LabellingReadsBackTheSameSkeleton) {
   LabelOptions options;
   options.skeleton_cache = TestDir("label").string();
   const LabelResult first = LabelMesh(human.mesh, "walking", options);
-  const std::filesystem::path file =
-      std::filesystem::path(options.skeleton_cache) /
-      SkeletonCacheName(first.skeleton_mesh.vertices, first.skeleton_mesh.faces,
-                        options.skeleton);
-  ASSERT_TRUE(std::filesystem::exists(file));
+  const std::string file =
+      (std::filesystem::path(options.skeleton_cache) /
+       SkeletonCacheName(first.skeleton_mesh.vertices, first.skeleton_mesh.faces,
+                         options.skeleton))
+          .string();
+  CurveSkeleton kept;
+  ASSERT_TRUE(ReadCachedSkeleton(file, &kept));
+  ASSERT_EQ(kept.positions.size(), first.skeleton.positions.size());
+  for (size_t i = 0; i < kept.positions.size(); ++i) {
+    EXPECT_EQ(kept.positions[i], first.skeleton.positions[i]);
+  }
+  // Plant a marked skeleton (moved 1 mm along x): the next run must use
+  // it, not compute its own.
+  CurveSkeleton planted = kept;
+  for (Eigen::Vector3d& p : planted.positions) p.x() += 0.001;
+  WriteCachedSkeleton(file, planted);
   const LabelResult second = LabelMesh(human.mesh, "walking", options);
-  ASSERT_EQ(second.skeleton.positions.size(), first.skeleton.positions.size());
-  for (size_t i = 0; i < first.skeleton.positions.size(); ++i) {
-    EXPECT_EQ(second.skeleton.positions[i], first.skeleton.positions[i]);
+  ASSERT_EQ(second.skeleton.positions.size(), planted.positions.size());
+  for (size_t i = 0; i < planted.positions.size(); ++i) {
+    EXPECT_EQ(second.skeleton.positions[i], planted.positions[i]);
   }
-  ASSERT_EQ(second.labels.size(), first.labels.size());
-  for (size_t i = 0; i < first.labels.size(); ++i) {
-    EXPECT_EQ(second.labels[i].found, first.labels[i].found);
-    EXPECT_EQ(second.labels[i].position, first.labels[i].position) << first.labels[i].name;
+  const LabelResult third = LabelMesh(human.mesh, "walking", options);
+  ASSERT_EQ(third.labels.size(), second.labels.size());
+  for (size_t i = 0; i < second.labels.size(); ++i) {
+    EXPECT_EQ(third.labels[i].found, second.labels[i].found);
+    EXPECT_EQ(third.labels[i].position, second.labels[i].position) << second.labels[i].name;
   }
-  EXPECT_EQ(second.subject.facing, first.subject.facing);
+  EXPECT_EQ(third.subject.facing, second.subject.facing);
+  // A damaged file is computed again and replaced.
+  std::ofstream(file, std::ios::binary) << "damaged";
+  const LabelResult fourth = LabelMesh(human.mesh, "walking", options);
+  EXPECT_GT(fourth.skeleton.positions.size(), 0u);
+  CurveSkeleton replaced;
+  ASSERT_TRUE(ReadCachedSkeleton(file, &replaced));
+  EXPECT_EQ(replaced.positions.size(), fourth.skeleton.positions.size());
 }
 
 }  // namespace

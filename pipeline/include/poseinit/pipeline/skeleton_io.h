@@ -78,20 +78,25 @@ std::string SkeletonOptionsJson(const SkeletonOptions& skeleton,
                                 const SkeletonTreeOptions& tree);
 
 /// The file name, in a skeleton cache folder, of the curve skeleton of this
-/// mesh with these options: a 64-bit FNV-1a hash of the vertices, the faces
-/// and every option, in hex, with ".skel" ("3f2a...c1.skel").
+/// mesh with these options: a 64-bit FNV-1a hash of the cache format's
+/// version, the vertices, the faces and every option, in hex, with ".skel"
+/// ("3f2a...c1.skel"). The skeleton code itself is not in it: clear the
+/// folder after changing it.
 std::string SkeletonCacheName(const SkeletonMeshVertices& vertices,
                               const SkeletonMeshFaces& faces, const SkeletonOptions& options);
 
 /// Reads a skeleton written by WriteCachedSkeleton. False when `path` does
-/// not exist; throws std::invalid_argument naming `path` when it exists but
-/// is not a whole, consistent skeleton file.
+/// not exist; throws std::invalid_argument naming `path` when it cannot be
+/// read or is not a whole, consistent skeleton file (counts beyond the
+/// file's size, indices out of range, a non-finite position or radius,
+/// trailing bytes).
 bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton);
 
 /// Writes `skeleton` to `path` exactly (binary, doubles as they are), by way
-/// of a temporary file renamed into place, so that parallel writers and
-/// readers never see half a file. Throws std::invalid_argument naming `path`
-/// when it cannot be written.
+/// of a temporary file (named from the process and a counter) renamed into
+/// place, so that parallel writers and readers never see half a file; the
+/// last writer wins. Throws std::invalid_argument naming `path` and the
+/// reason when it cannot be written (no temporary file is left).
 void WriteCachedSkeleton(const std::string& path, const CurveSkeleton& skeleton);
 
 /// Index of the skeleton vertex nearest to `p`, or -1 for an empty skeleton.
