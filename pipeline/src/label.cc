@@ -176,7 +176,15 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
           : (std::filesystem::path(options.skeleton_cache) /
              SkeletonCacheName(mesh.vertices, mesh.faces, options.skeleton))
                 .string();
-  if (cache_path.empty() || !ReadCachedSkeleton(cache_path, &result->skeleton)) {
+  bool cached = false;
+  if (!cache_path.empty()) {
+    try {
+      cached = ReadCachedSkeleton(cache_path, &result->skeleton);
+    } catch (const std::invalid_argument&) {
+      cached = false;  // a damaged file: computed again and replaced below
+    }
+  }
+  if (!cached) {
     try {
       result->skeleton = ComputeCurveSkeleton(mesh.vertices, mesh.faces, options.skeleton);
     } catch (const std::invalid_argument& error) {

@@ -234,13 +234,7 @@ Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
     if (off.norm() > best.norm()) best = off;
   }
   const Eigen::Vector3d u = up.normalized();
-  // A straight leg's skeleton bows too, backwards by up to about 0.015 x
-  // height (the calf and the buttock): only a bend beyond that counts.
-  constexpr double kStraight = 0.015;
-  const Eigen::Vector3d bend = best - best.dot(u) * u;
-  const double size = bend.norm();
-  if (size <= kStraight * height) return Eigen::Vector3d::Zero();
-  return bend * ((size - kStraight * height) / size);
+  return best - best.dot(u) * u;
 }
 
 SideDecision DecideSides(const Eigen::Vector3d& first, const Eigen::Vector3d& second,

@@ -127,6 +127,22 @@ TEST(SkeletonTreeTest, HeadOnBroadShouldersIsKept) {
   EXPECT_EQ(CountLabel(SkeletonToTrees(graph.skeleton)[0].tree, "leaf"), 3);
 }
 
+TEST(SkeletonTreeTest, StubAtAJunctionIsPruned) {
+  // A stub 0.02 long (under a quarter of the junction's 0.1) whose end
+  // ball (0.2) reaches beyond the junction's: pruned all the same.
+  GraphBuilder graph;
+  graph.radius = 0.1;
+  const int centre = graph.Add(0, 0);
+  graph.Chain(centre, 1, 0, 4);
+  graph.Chain(centre, -1, 0, 4);
+  graph.radius = 0.2;
+  graph.Chain(centre, 0, 0.02, 1);
+  EXPECT_EQ(SkeletonToTrees(graph.skeleton)[0].tree.NumVertices(), 2);
+  // 0.03 long: no stub; its ball reaches 0.23, a limb.
+  graph.skeleton.positions.back().y() = 0.03;
+  EXPECT_EQ(SkeletonToTrees(graph.skeleton)[0].tree.NumVertices(), 4);
+}
+
 TEST(SkeletonTreeTest, PruningKeepsTwoChainsAtAJunction) {
   GraphBuilder graph;
   graph.radius = 1.0;

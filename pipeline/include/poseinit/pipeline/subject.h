@@ -64,10 +64,9 @@ Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, doub
 /// `foot`, the point farthest from the chord between 0.05 x `height` from
 /// the crotch (the hip) and 0.06 x height before the foot's end (the
 /// ankle), as its offset from the chord without its component along `up`.
-/// A knee bends forward, so this points where the subject faces. Its
-/// length is the offset less 0.015 x height (a straight leg's skeleton
-/// bows backwards by up to that, with the calf and the buttock), so zero
-/// for a straight leg or a path under 0.31 x height. Throws std::invalid_argument for an index out of
+/// A knee bends forward, so this points where the subject faces, with a
+/// length that grows with the bend (zero for a straight leg or a path
+/// under 0.31 x height). Throws std::invalid_argument for an index out of
 /// range.
 Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
                          const Eigen::Vector3d& up, double height);

@@ -58,7 +58,8 @@ struct SkeletonTree {
   std::vector<Eigen::Vector3d> cuts;
 };
 
-/// Turns a curve skeleton into data trees: prunes short spurs, merges
+/// Turns a curve skeleton into data trees: prunes spurs that are bumps or
+/// stubs, merges
 /// junctions joined by very short chains (SkeletonTreeOptions), then
 /// replaces every chain of degree-2 vertices between end points and
 /// junctions by one edge weighted by its length. A skeleton without loops
