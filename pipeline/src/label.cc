@@ -277,6 +277,21 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     return best_cost;
   };
+  // The head never on a leaf within 0.04 x height of a loop cut: such a
+  // leaf is where a loop was broken at a contact (a cut inside the chain
+  // that runs from the neck through the head into a hand held on it), and
+  // a head placed there lands against the hand. Opening the loop around
+  // the head's widest point leaves the head a leaf of its own, farther
+  // from the cut. (0.03-0.05 measured alike on cached skeletons; 0.06
+  // loses what it gains.)
+  const auto head_off_cuts = [&](const SkeletonTree& tree) {
+    AlignmentConstraints constraints;
+    if (head_id < 0) return constraints;
+    for (const int leaf : LeavesNearCuts(tree, 0.04 * subject.height)) {
+      constraints.forbidden.push_back({head_id, leaf});
+    }
+    return constraints;
+  };
   // Heights to try: the given one, or the body model scaled to the shape's
   // extent along up and to larger and smaller multiples of it (a crouching
   // subject is shorter than its height, one with raised arms taller); the
@@ -297,7 +312,8 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const double weight = TotalDeletionCost(model, options.cost);
     std::vector<double> costs;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      costs.push_back(under_prior(height_aligner, candidates[i].tree, {}, nullptr));
+      costs.push_back(
+          under_prior(height_aligner, candidates[i].tree, head_off_cuts(candidates[i]), nullptr));
       const double relative = weight > 0 ? costs.back() / weight : costs.back();
       if (relative < best_relative) {
         best_relative = relative;
@@ -317,7 +333,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->tree = std::move(candidates[best]);
   const WeightedTree& data = result->tree.tree;
   AlignmentConstraints prior_constraints;
-  under_prior(aligner, data, {}, &prior_constraints);
+  under_prior(aligner, data, head_off_cuts(result->tree), &prior_constraints);
   result->alignment = aligner.Align(data, prior_constraints, source + " data tree");
   if (!std::isfinite(result->alignment.distance)) {
     // The prior forbids everything (no data vertex in the upper half, say):
@@ -458,6 +474,9 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       AlignmentConstraints group;
       for (const int p : members) group.forbidden.push_back({p, d});
       AlignmentConstraints constraints;
+      const AlignmentConstraints off_cuts = head_off_cuts(result->tree);
+      group.forbidden.insert(group.forbidden.end(), off_cuts.forbidden.begin(),
+                             off_cuts.forbidden.end());
       const double cost = under_prior(aligner, data, group, &constraints);
       if (cost < best_alternative) {
         best_alternative = cost;

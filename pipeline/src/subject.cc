@@ -204,6 +204,27 @@ FacingEstimate EstimateFacingFromFeet(
   return estimate;
 }
 
+std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
+  std::vector<int> degree(tree.tree.NumVertices(), 0);
+  for (const TreeEdge& edge : tree.tree.Edges()) {
+    ++degree[tree.tree.IndexOf(edge.u)];
+    ++degree[tree.tree.IndexOf(edge.v)];
+  }
+  std::vector<int> leaves;
+  for (int i = 0; i < tree.tree.NumVertices(); ++i) {
+    const TreeVertex& vertex = tree.tree.Vertex(i);
+    if (degree[i] != 1 || !vertex.position) continue;
+    const Eigen::Vector3d p((*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]);
+    for (const Eigen::Vector3d& cut : tree.cuts) {
+      if ((p - cut).norm() < distance) {
+        leaves.push_back(vertex.id);
+        break;
+      }
+    }
+  }
+  return leaves;
+}
+
 Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, double start,
                                 double end) {
   const std::vector<Eigen::Vector3d> path = PathPolyline(tree, from, to, "PointsAlongPath");

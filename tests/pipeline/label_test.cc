@@ -390,6 +390,24 @@ TEST(SubjectTest, PointsAlongPathFollowTheSkeleton) {
   EXPECT_THROW(PointsAlongPath(tree, 0, 4, 0.1, 0.2), std::invalid_argument);
 }
 
+TEST(SubjectTest, LeavesNearCuts) {
+  // A loop cut at (0, 1.5, 0) left leaves at 0.02 and 0.03 from it; another
+  // leaf is 0.2 away, and the junction (not a leaf) sits on the cut.
+  SkeletonTree tree;
+  tree.tree.AddVertex(4, "junction", std::array<double, 3>{0, 1.5, 0});
+  tree.tree.AddVertex(7, "leaf", std::array<double, 3>{0.02, 1.5, 0});
+  tree.tree.AddVertex(5, "leaf", std::array<double, 3>{0, 1.53, 0});
+  tree.tree.AddVertex(6, "leaf", std::array<double, 3>{0, 1.3, 0});
+  tree.tree.AddEdge(4, 7, 0.02);
+  tree.tree.AddEdge(4, 5, 0.03);
+  tree.tree.AddEdge(4, 6, 0.2);
+  EXPECT_TRUE(LeavesNearCuts(tree, 0.07).empty());  // no cut, nothing
+  tree.cuts = {{0, 1.5, 0}};
+  EXPECT_EQ(LeavesNearCuts(tree, 0.07), (std::vector<int>{7, 5}));
+  EXPECT_EQ(LeavesNearCuts(tree, 0.025), (std::vector<int>{7}));
+  EXPECT_EQ(LeavesNearCuts(tree, 0.25), (std::vector<int>{7, 5, 6}));
+}
+
 TEST(SubjectTest, KneeBendPointsWhereTheKneeGoes) {
   // Crotch at (0, 1, 0); one leg bends its knee forward (+Z) by 0.1, the
   // other runs straight to its foot. Height 2: hip 0.1 along, ankle 0.12

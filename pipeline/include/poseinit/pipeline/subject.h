@@ -59,6 +59,11 @@ FacingEstimate EstimateFacingFromFeet(
 Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, double start,
                                 double end);
 
+/// The ids of the leaves of `tree` within `distance` of one of its loop
+/// cuts (SkeletonTree::cuts), in vertex order: the ends that breaking a
+/// loop made, where it touched (a hand held on the head).
+std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance);
+
 /// Where a leg's knee bends, made horizontal: along the skeleton path of
 /// `tree` from the crotch's vertex index `crotch` to the foot's index
 /// `foot`, the point farthest from the chord between 0.05 x `height` from
