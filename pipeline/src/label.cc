@@ -284,10 +284,13 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // the head's widest point leaves the head a leaf of its own, farther
   // from the cut. (0.03-0.05 measured alike on cached skeletons; 0.06
   // loses what it gains.)
-  const auto head_off_cuts = [&](const SkeletonTree& tree) {
+  // The distance is of the shape's height as measured, the same for every
+  // trial height below and for the final alignment.
+  const double cut_distance = 0.04 * subject.height;
+  const auto head_off_cuts = [&, cut_distance](const SkeletonTree& tree) {
     AlignmentConstraints constraints;
     if (head_id < 0) return constraints;
-    for (const int leaf : LeavesNearCuts(tree, 0.04 * subject.height)) {
+    for (const int leaf : LeavesNearCuts(tree, cut_distance)) {
       constraints.forbidden.push_back({head_id, leaf});
     }
     return constraints;
@@ -332,13 +335,18 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->candidate_index = best;
   result->tree = std::move(candidates[best]);
   const WeightedTree& data = result->tree.tree;
+  const AlignmentConstraints off_cuts = head_off_cuts(result->tree);
   AlignmentConstraints prior_constraints;
-  under_prior(aligner, data, head_off_cuts(result->tree), &prior_constraints);
+  under_prior(aligner, data, off_cuts, &prior_constraints);
   result->alignment = aligner.Align(data, prior_constraints, source + " data tree");
   if (!std::isfinite(result->alignment.distance)) {
     // The prior forbids everything (no data vertex in the upper half, say):
-    // fall back to the plain alignment.
-    result->alignment = aligner.Align(data, source + " data tree");
+    // fall back to the alignment without it (the head still off the cuts),
+    // and to the plain one if even that is infinite.
+    result->alignment = aligner.Align(data, off_cuts, source + " data tree");
+    if (!std::isfinite(result->alignment.distance)) {
+      result->alignment = aligner.Align(data, source + " data tree");
+    }
   }
   result->timings_ms.push_back({"align", MillisecondsSince(start)});
 
@@ -474,7 +482,6 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       AlignmentConstraints group;
       for (const int p : members) group.forbidden.push_back({p, d});
       AlignmentConstraints constraints;
-      const AlignmentConstraints off_cuts = head_off_cuts(result->tree);
       group.forbidden.insert(group.forbidden.end(), off_cuts.forbidden.begin(),
                              off_cuts.forbidden.end());
       const double cost = under_prior(aligner, data, group, &constraints);

@@ -105,12 +105,17 @@ bool ReadCachedSkeleton(const std::string& path, CurveSkeleton* skeleton) {
   const auto bad = [&path](const std::string& why) {
     return std::invalid_argument(path + ": not a skeleton cache file (" + why + ")");
   };
-  const uintmax_t size = std::filesystem::file_size(path, error);
-  std::ifstream in(path, std::ios::binary);
-  if (error || !in) {
+  // The size from the open stream, so that it is this file's even when a
+  // writer renames another into place meanwhile.
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) {
     throw std::invalid_argument(path + ": cannot read the skeleton cache file (" +
-                                (error ? error.message() : std::strerror(errno)) + ")");
+                                std::string(std::strerror(errno)) + ")");
   }
+  const std::streamoff end = in.tellg();
+  in.seekg(0);
+  if (end < 0 || !in) throw bad("size");
+  const uintmax_t size = static_cast<uintmax_t>(end);
   std::string magic(sizeof(kCacheMagic) - 1, '\0');
   if (!in.read(magic.data(), magic.size()) || magic != kCacheMagic) throw bad("header");
   // Sizes in bytes: a vertex is 3 + 1 doubles and a count, then its mesh
