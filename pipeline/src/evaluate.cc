@@ -1330,12 +1330,14 @@ void WriteRatePlot(const EvaluationReport& report, const std::vector<ConditionSu
                                   : "noise (0 none, 1 mild, 2 strong)";
   plot.y_label = "frames (%)";
   plot.integer_x = true;
-  // 0 to 100 and room above for the legend, so it covers no point.
+  // 0 to 100, with the legend beside the plot so that it covers no point.
   plot.y_include_low = 0.0;
-  plot.y_include_high = 160.0;
+  plot.y_include_high = 100.0;
+  plot.legend_outside = true;
+  plot.width = 1250;
   int n = 0;
   for (const ConditionSummary& s : summaries) n = std::max(n, s.num_frames);
-  plot.note = std::to_string(n) + " frames per point; filled: success, open: side-correct";
+  plot.note = std::to_string(n) + " frames per point\nfilled: success, open: side-correct";
   WriteLinePlotPng(series, plot, path);
 }
 

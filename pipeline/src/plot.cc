@@ -251,9 +251,38 @@ void WriteLinePlotPng(const std::vector<PlotSeries>& series,
   const double label_font = 0.6 * std::max(0.6, scale);
   const double title_font = 0.8 * std::max(0.6, scale);
   const int left = static_cast<int>(95 * std::max(0.6, scale));
-  const int right = static_cast<int>(30 * std::max(0.6, scale));
+  int right = static_cast<int>(30 * std::max(0.6, scale));
   const int top = static_cast<int>(60 * std::max(0.6, scale));
   const int bottom = static_cast<int>(70 * std::max(0.6, scale));
+  // The legend's measures (drawn last).
+  std::vector<size_t> named;
+  for (size_t s = 0; s < series.size(); ++s) {
+    if (!series[s].name.empty()) named.push_back(s);
+  }
+  const int pad = static_cast<int>(10 * std::max(0.6, scale));
+  const int row = static_cast<int>(24 * std::max(0.6, scale));
+  const int sample = static_cast<int>(34 * std::max(0.6, scale));
+  const double note_font = tick_font * 0.9;
+  std::vector<std::string> note_lines;
+  if (!options.note.empty()) {
+    std::istringstream in(options.note);
+    for (std::string line; std::getline(in, line);) note_lines.push_back(line);
+  }
+  int text_width = 0;
+  for (const size_t s : named) {
+    text_width = std::max(text_width, TextSize(series[s].name, tick_font, 1).width);
+  }
+  int box_width = pad + sample + pad + text_width + pad;
+  for (const std::string& line : note_lines) {
+    box_width = std::max(box_width, pad + TextSize(line, note_font, 1).width + pad);
+  }
+  const int box_height = pad + static_cast<int>(named.size()) * row +
+                         static_cast<int>(note_lines.size()) * row * 8 / 10 + pad / 2;
+  const bool has_legend = !named.empty() || !note_lines.empty();
+  // Beside the plot only if the plot keeps at least a third of the width.
+  const bool beside =
+      has_legend && options.legend_outside && w - left - (box_width + 2 * pad) >= w / 3;
+  if (beside) right = box_width + 2 * pad;
   frame.area = cv::Rect(left, top, w - left - right, h - top - bottom);
   const cv::Rect& area = frame.area;
 
@@ -401,38 +430,11 @@ void WriteLinePlotPng(const std::vector<PlotSeries>& series,
              std::max(1, static_cast<int>(std::lround(scale))), 0, 0);
   }
 
-  // Legend, in the upper right corner of the plotting area.
-  std::vector<size_t> named;
-  for (size_t s = 0; s < series.size(); ++s) {
-    if (!series[s].name.empty()) named.push_back(s);
-  }
-  if (!named.empty() || !options.note.empty()) {
-    const int pad = static_cast<int>(10 * std::max(0.6, scale));
-    const int row = static_cast<int>(24 * std::max(0.6, scale));
-    const int sample = static_cast<int>(34 * std::max(0.6, scale));
-    const double note_font = tick_font * 0.9;
-    int text_width = 0;
-    for (const size_t s : named) {
-      text_width =
-          std::max(text_width, TextSize(series[s].name, tick_font, 1).width);
-    }
-    std::vector<std::string> note_lines;
-    if (!options.note.empty()) {
-      std::istringstream in(options.note);
-      for (std::string line; std::getline(in, line);) {
-        note_lines.push_back(line);
-      }
-    }
-    int box_width = pad + sample + pad + text_width + pad;
-    for (const std::string& line : note_lines) {
-      box_width =
-          std::max(box_width, pad + TextSize(line, note_font, 1).width + pad);
-    }
-    const int box_height = pad + static_cast<int>(named.size()) * row +
-                           static_cast<int>(note_lines.size()) * row * 8 / 10 +
-                           pad / 2;
-    const cv::Rect box(area.x + area.width - box_width - pad, area.y + pad,
-                       box_width, box_height);
+  // Legend, in the upper right corner of the plotting area or beside it.
+  if (has_legend) {
+    const cv::Rect box(beside ? area.x + area.width + pad
+                                              : area.x + area.width - box_width - pad,
+                       area.y + pad, box_width, box_height);
     cv::rectangle(image, box, kWhite, cv::FILLED);
     cv::rectangle(image, box, cv::Scalar(180, 180, 180), 1);
     int y = box.y + pad + row / 2;

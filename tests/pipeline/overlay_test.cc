@@ -2,9 +2,13 @@
 // construction (a camera looking at known points), plus a picture of a
 // generated subject written for a person to look at.
 #include "poseinit/pipeline/overlay.h"
+#include "poseinit/pipeline/plot.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <Eigen/Core>
 #include <cmath>
@@ -100,6 +104,44 @@ int CountNear(const RgbImage& image, const Rgb& colour, int tolerance, int x0, i
     }
   }
   return count;
+}
+
+TEST(LinePlot, LegendBesideThePlotOrInsideWhenTooWide) {
+  PlotSeries series;
+  series.name = "noise none: success";
+  series.x = {4, 6, 8, 12};
+  series.y = {40, 80, 95, 100};
+  LinePlotOptions options;
+  options.legend_outside = true;
+  options.width = 1250;
+  options.y_include_low = 0;
+  options.y_include_high = 100;
+  options.note = "60 frames per point\nfilled: success";
+  const std::string beside = (TestDir("plot") / "beside.png").string();
+  WriteLinePlotPng({series}, options, beside);
+  const cv::Mat image = cv::imread(beside);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 1250);
+  EXPECT_EQ(image.rows, 650);
+  // The plot's frame (its right edge, the rightmost column dark over most
+  // of the height) ends well before the image does, the legend beside it.
+  const auto frame_right = [](const cv::Mat& bgr) {
+    cv::Mat grey;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    for (int x = grey.cols - 1; x >= 0; --x) {
+      if (cv::countNonZero(grey.col(x) < 60) > grey.rows / 2) return x;
+    }
+    return -1;
+  };
+  EXPECT_GT(frame_right(image), 0);
+  EXPECT_LT(frame_right(image), image.cols * 85 / 100);
+  // A legend wider than the image goes back inside: no empty plot, no throw.
+  series.name = std::string(400, 'x');
+  const std::string inside = (TestDir("plot") / "inside.png").string();
+  EXPECT_NO_THROW(WriteLinePlotPng({series}, options, inside));
+  const cv::Mat fallback = cv::imread(inside);
+  ASSERT_FALSE(fallback.empty());
+  EXPECT_GT(frame_right(fallback), fallback.cols * 95 / 100);
 }
 
 TEST(Overlay, LabelNamesAndColours) {

@@ -53,11 +53,16 @@ struct LinePlotOptions {
   /// legend); NaN: from the data alone.
   double y_include_low = std::numeric_limits<double>::quiet_NaN();
   double y_include_high = std::numeric_limits<double>::quiet_NaN();
+  /// The legend (and note) to the right of the plotting area, which
+  /// narrows to make room, instead of inside its upper right corner (there
+  /// all the same when the plot would keep less than a third of the width).
+  bool legend_outside = false;
 
   bool Check(std::string* why = nullptr) const;
 };
 
-/// Draws the series (axes, ticks, light grid, legend in the upper right)
+/// Draws the series (axes, ticks, light grid, legend in the upper right or,
+/// with legend_outside, beside the plot)
 /// and writes the image to `png_path`. Axis ranges cover all drawable points
 /// with a margin. Throws std::invalid_argument when the options fail Check()
 /// or a series has x and y of different lengths, and std::runtime_error
