@@ -285,16 +285,15 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // from the cut. (0.03-0.05 measured alike on cached skeletons; 0.06
   // loses what it gains.)
   // The distance is of the shape's height as measured, the same for every
-  // trial height below and for the final alignment.
-  const double cut_distance = 0.04 * subject.height;
-  const auto head_off_cuts = [&, cut_distance](const SkeletonTree& tree) {
-    AlignmentConstraints constraints;
-    if (head_id < 0) return constraints;
-    for (const int leaf : LeavesNearCuts(tree, cut_distance)) {
-      constraints.forbidden.push_back({head_id, leaf});
+  // trial height below and for the final alignment: one list per candidate.
+  std::vector<AlignmentConstraints> off_cuts(candidates.size());
+  if (head_id >= 0) {
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      for (const int leaf : LeavesNearCuts(candidates[i], 0.04 * subject.height)) {
+        off_cuts[i].forbidden.push_back({head_id, leaf});
+      }
     }
-    return constraints;
-  };
+  }
   // Heights to try: the given one, or the body model scaled to the shape's
   // extent along up and to larger and smaller multiples of it (a crouching
   // subject is shorter than its height, one with raised arms taller); the
@@ -315,8 +314,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const double weight = TotalDeletionCost(model, options.cost);
     std::vector<double> costs;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      costs.push_back(
-          under_prior(height_aligner, candidates[i].tree, head_off_cuts(candidates[i]), nullptr));
+      costs.push_back(under_prior(height_aligner, candidates[i].tree, off_cuts[i], nullptr));
       const double relative = weight > 0 ? costs.back() / weight : costs.back();
       if (relative < best_relative) {
         best_relative = relative;
@@ -335,15 +333,15 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->candidate_index = best;
   result->tree = std::move(candidates[best]);
   const WeightedTree& data = result->tree.tree;
-  const AlignmentConstraints off_cuts = head_off_cuts(result->tree);
+  const AlignmentConstraints& head_off_cuts = off_cuts[best];
   AlignmentConstraints prior_constraints;
-  under_prior(aligner, data, off_cuts, &prior_constraints);
+  under_prior(aligner, data, head_off_cuts, &prior_constraints);
   result->alignment = aligner.Align(data, prior_constraints, source + " data tree");
   if (!std::isfinite(result->alignment.distance)) {
     // The prior forbids everything (no data vertex in the upper half, say):
     // fall back to the alignment without it (the head still off the cuts),
     // and to the plain one if even that is infinite.
-    result->alignment = aligner.Align(data, off_cuts, source + " data tree");
+    result->alignment = aligner.Align(data, head_off_cuts, source + " data tree");
     if (!std::isfinite(result->alignment.distance)) {
       result->alignment = aligner.Align(data, source + " data tree");
     }
@@ -482,8 +480,8 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       AlignmentConstraints group;
       for (const int p : members) group.forbidden.push_back({p, d});
       AlignmentConstraints constraints;
-      group.forbidden.insert(group.forbidden.end(), off_cuts.forbidden.begin(),
-                             off_cuts.forbidden.end());
+      group.forbidden.insert(group.forbidden.end(), head_off_cuts.forbidden.begin(),
+                             head_off_cuts.forbidden.end());
       const double cost = under_prior(aligner, data, group, &constraints);
       if (cost < best_alternative) {
         best_alternative = cost;

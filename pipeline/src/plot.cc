@@ -432,9 +432,8 @@ void WriteLinePlotPng(const std::vector<PlotSeries>& series,
 
   // Legend, in the upper right corner of the plotting area or beside it.
   if (has_legend) {
-    const cv::Rect box(beside ? area.x + area.width + pad
-                                              : area.x + area.width - box_width - pad,
-                       area.y + pad, box_width, box_height);
+    const int box_x = beside ? area.x + area.width + pad : area.x + area.width - box_width - pad;
+    const cv::Rect box(box_x, area.y + pad, box_width, box_height);
     cv::rectangle(image, box, kWhite, cv::FILLED);
     cv::rectangle(image, box, cv::Scalar(180, 180, 180), 1);
     int y = box.y + pad + row / 2;

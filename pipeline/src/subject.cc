@@ -205,15 +205,12 @@ FacingEstimate EstimateFacingFromFeet(
 }
 
 std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
-  std::vector<int> degree(tree.tree.NumVertices(), 0);
-  for (const TreeEdge& edge : tree.tree.Edges()) {
-    ++degree[tree.tree.IndexOf(edge.u)];
-    ++degree[tree.tree.IndexOf(edge.v)];
-  }
   std::vector<int> leaves;
+  if (tree.cuts.empty()) return leaves;
+  const std::vector<std::vector<TreeNeighbor>> adjacency = tree.tree.Adjacency();
   for (int i = 0; i < tree.tree.NumVertices(); ++i) {
     const TreeVertex& vertex = tree.tree.Vertex(i);
-    if (degree[i] != 1 || !vertex.position) continue;
+    if (adjacency[i].size() != 1 || !vertex.position) continue;
     const Eigen::Vector3d p((*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]);
     for (const Eigen::Vector3d& cut : tree.cuts) {
       if ((p - cut).norm() < distance) {
