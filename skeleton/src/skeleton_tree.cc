@@ -254,8 +254,11 @@ struct LoopCut {
   }
 };
 
-/// The ways of cutting one chain of a loop: detached at its first or last
-/// edge (at a node); cut at its narrowest interior edge (where a hand
+/// The ways of cutting one chain of a loop: detached from its first or last
+/// node, together with the chain's points inside that node's ball (so that
+/// the new leaf is where the chain leaves the node's ball: for a hand held
+/// against the body, at the body's surface where the hand is, not at the
+/// junction deep inside the trunk); cut at its narrowest interior edge (where a hand
 /// touching the body meets it, the union is thinnest) or at its middle; and
 /// opened around its widest interior vertex, from that vertex to the first
 /// one more than kGapRadii of its radius away, on either side (a hand
@@ -265,8 +268,18 @@ struct LoopCut {
 std::vector<LoopCut> CutsOfChain(const Graph& graph, const Chain& ch, int chain) {
   constexpr double kGapRadii = 1.25;
   const int n = static_cast<int>(ch.edges.size());
-  std::vector<LoopCut> cuts = {{chain, 0, 0}};
-  if (n > 1) cuts.push_back({chain, n - 1, n - 1});
+  const auto in_ball = [&](int node, int k) {
+    return (graph.positions[ch.vertices[k]] - graph.positions[node]).norm() <=
+           graph.radius[node];
+  };
+  int first_out = 1;  // the first chain point outside the front node's ball
+  while (first_out < n && in_ball(ch.front(), first_out)) ++first_out;
+  std::vector<LoopCut> cuts = {{chain, 0, first_out < n ? first_out - 1 : 0}};
+  if (n > 1) {
+    int last_out = n - 1;  // the last one outside the back node's ball
+    while (last_out > 0 && in_ball(ch.back(), last_out)) --last_out;
+    cuts.push_back({chain, last_out > 0 ? last_out : n - 1, n - 1});
+  }
   if (n < 5) return cuts;
   auto add = [&](int first, int last) {
     if (first < 0 || last >= n || first > last) return;
@@ -447,9 +460,11 @@ std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
         edge_removed[chain.edges[k]] = true;
         if (k > way.first_edge) vertex_removed[chain.vertices[k]] = true;
       }
+      // Where it was cut: the new leaf of a chain detached from a node, the
+      // middle of the gap for a cut inside the chain.
       const int last = static_cast<int>(chain.edges.size()) - 1;
-      cuts.push_back(way.first_edge == 0 && way.last_edge == 0 ? graph.positions[chain.front()]
-                     : way.first_edge == last               ? graph.positions[chain.back()]
+      cuts.push_back(way.first_edge == 0   ? graph.positions[chain.vertices[way.last_edge + 1]]
+                     : way.last_edge == last ? graph.positions[chain.vertices[way.first_edge]]
                                      : 0.5 * (graph.positions[chain.vertices[way.first_edge]] +
                                               graph.positions[chain.vertices[way.last_edge + 1]]));
     }

@@ -206,6 +206,59 @@ TEST(SkeletonTreeTest, LoopGivesCandidateTreesThatAreAllTrees) {
   EXPECT_TRUE(found);
 }
 
+TEST(SkeletonTreeTest, DetachedChainEndsWhereItLeavesTheJunctionsBall) {
+  // A trunk 0.15 thick from the shoulders (0, 1) to the hips (0, 0); an arm
+  // from the shoulders out to (1, 0.5) and back to the hips in steps of
+  // about 0.05, the last ones inside the hips' ball. Detached at the hips,
+  // the arm's leaf is its first point more than 0.15 from them, and the cut
+  // is recorded there.
+  GraphBuilder graph;
+  graph.radius = 0.15;
+  const int shoulders = graph.Add(0, 1);
+  const int hips = graph.Chain(shoulders, 0, 0, 10);
+  graph.radius = 0.01;
+  const int elbow = graph.Chain(shoulders, 1, 0.5, 10);
+  const Eigen::Vector3d from = graph.skeleton.positions[elbow];
+  const int steps = 22;
+  int previous = elbow;
+  for (int s = 1; s < steps; ++s) {
+    const Eigen::Vector3d p = from * (1.0 - static_cast<double>(s) / steps);
+    const int v = graph.Add(p.x(), p.y());
+    graph.Connect(previous, v);
+    previous = v;
+  }
+  graph.Connect(previous, hips);
+  graph.Chain(shoulders, 0, 1.3, 3);  // head
+  graph.Chain(hips, -0.2, -1, 4);
+  graph.Chain(hips, 0.2, -1, 4);
+  // The arm's first point (walking from the hips) outside their ball.
+  Eigen::Vector3d outside = from;
+  for (int s = steps - 1; s >= 1; --s) {
+    const Eigen::Vector3d p = from * (1.0 - static_cast<double>(s) / steps);
+    if (p.norm() > 0.15) {
+      outside = p;
+      break;
+    }
+  }
+  ASSERT_GT(outside.norm(), 0.15);
+  ASSERT_LT(outside.norm(), 0.25);
+  bool found = false;
+  for (const SkeletonTree& candidate : SkeletonToTrees(graph.skeleton)) {
+    ASSERT_EQ(candidate.cuts.size(), 1u);
+    for (const TreeVertex& vertex : candidate.tree.Vertices()) {
+      const Eigen::Vector3d p((*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]);
+      if (vertex.label != "leaf") continue;
+      // No candidate leaves a leaf inside the hips' ball.
+      EXPECT_GT(p.norm(), 0.15) << p.transpose();
+      if ((p - outside).norm() < 1e-9) {
+        found = true;
+        EXPECT_TRUE(candidate.cuts[0].isApprox(outside));
+      }
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
 TEST(SkeletonTreeTest, HandAgainstTheHeadIsOpenedAroundTheHead) {
   // Shoulders at (0, 1); the neck rises to a wide head centred at
   // (0, 1.3), radius 0.1; the skeleton carries on from the head's centre

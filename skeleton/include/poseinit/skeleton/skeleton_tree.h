@@ -50,11 +50,11 @@ struct SkeletonTree {
   std::vector<double> radius;
   /// Loops of the cleaned skeleton that were broken to make this tree.
   int num_loops_broken = 0;
-  /// For each broken loop, where it was cut: the position of the node (end
-  /// point or junction of the cleaned skeleton) from which one of the
-  /// loop's chains was detached (the chain's next point became a leaf), or
-  /// for a cut inside a chain the midpoint of the removed skeleton edges
-  /// (both their outer ends became leaves).
+  /// For each broken loop, where it was cut: for a chain detached from a
+  /// node (end point or junction of the cleaned skeleton), the chain's new
+  /// leaf (its first point outside the node's ball); for a cut inside a
+  /// chain, the midpoint of the removed skeleton edges (both their outer
+  /// ends became leaves).
   std::vector<Eigen::Vector3d> cuts;
 };
 
@@ -65,7 +65,9 @@ struct SkeletonTree {
 /// junctions by one edge weighted by its length. A skeleton without loops
 /// gives one tree. With loops (a hand touching the body), every independent
 /// loop (of a cycle basis) is broken in each of these ways, for each of its
-/// chains: detached at either end, or cut inside at its narrowest point
+/// chains: detached at either end (with the chain's points inside that
+/// end's ball, so that the new leaf is where the chain leaves it: a hand
+/// against the body ends at the body's surface), or cut inside at its narrowest point
 /// (largest local radius of the edge's two ends smallest, away from the
 /// last tenth at either end: where a hand touching the body meets it) or at
 /// its middle, or opened around its widest point (largest local radius,
