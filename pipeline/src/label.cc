@@ -294,6 +294,38 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       }
     }
   }
+  // A hand on a folded elbow's point beside a loop-cut leaf
+  // (SpursBesideCutLeaves: 0.04 x height from the cuts, at least 0.03 x
+  // height thick) costs 0.06 x height more: each such candidate is also
+  // aligned with the hands kept off those leaves, and costs the least of
+  // that and its plain cost plus the price. The elbow's branch and the
+  // hand's are of about the same length on a folded arm, so the plain
+  // alignment picks either; a real hand beside a cut stub (an arm bridged
+  // to the body) is thin, or much cheaper than the alternative. (Measured
+  // on cached skeletons: 0.03 to 0.12 x height alike; without the
+  // thickness the rule loses as much as it gains.)
+  std::vector<AlignmentConstraints> off_spurs = off_cuts;
+  std::vector<bool> has_spurs(candidates.size(), false);
+  const double spur_price = EdgeCost(options.cost, 0.06 * subject.height, 0.0);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    for (const int leaf :
+         SpursBesideCutLeaves(candidates[i], 0.04 * subject.height, 0.03 * subject.height)) {
+      for (const TreeVertex& p : pattern.Vertices()) {
+        if (PartType(p.label) == "hand") off_spurs[i].forbidden.push_back({p.id, leaf});
+      }
+      has_spurs[i] = true;
+    }
+  }
+  // Candidate i's cost under `a`; *off tells whether the hands' staying
+  // off the spurs won.
+  const auto candidate_cost = [&](Aligner& a, const WeightedTree& data, size_t i, bool* off) {
+    const double plain = under_prior(a, data, off_cuts[i], nullptr);
+    if (off) *off = false;
+    if (!has_spurs[i]) return plain;
+    const double kept_off = under_prior(a, data, off_spurs[i], nullptr);
+    if (off) *off = kept_off <= plain + spur_price;
+    return std::min(plain + spur_price, kept_off);
+  };
   // Heights to try: the given one, or the body model scaled to the shape's
   // extent along up and to larger and smaller multiples of it (a crouching
   // subject is shorter than its height, one with raised arms taller); the
@@ -314,7 +346,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const double weight = TotalDeletionCost(model, options.cost);
     std::vector<double> costs;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      costs.push_back(under_prior(height_aligner, candidates[i].tree, off_cuts[i], nullptr));
+      costs.push_back(candidate_cost(height_aligner, candidates[i].tree, i, nullptr));
       const double relative = weight > 0 ? costs.back() / weight : costs.back();
       if (relative < best_relative) {
         best_relative = relative;
@@ -333,15 +365,18 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->candidate_index = best;
   result->tree = std::move(candidates[best]);
   const WeightedTree& data = result->tree.tree;
-  const AlignmentConstraints& head_off_cuts = off_cuts[best];
+  bool hands_off_spurs = false;
+  candidate_cost(aligner, data, best, &hands_off_spurs);
+  const AlignmentConstraints& candidate_rules = hands_off_spurs ? off_spurs[best] : off_cuts[best];
   AlignmentConstraints prior_constraints;
-  under_prior(aligner, data, head_off_cuts, &prior_constraints);
+  under_prior(aligner, data, candidate_rules, &prior_constraints);
   result->alignment = aligner.Align(data, prior_constraints, source + " data tree");
   if (!std::isfinite(result->alignment.distance)) {
     // The prior forbids everything (no data vertex in the upper half, say):
-    // fall back to the alignment without it (the head still off the cuts),
-    // and to the plain one if even that is infinite.
-    result->alignment = aligner.Align(data, head_off_cuts, source + " data tree");
+    // fall back to the alignment without it (the head still off the cuts,
+    // the hands off the spurs if that won), and to the plain one if even
+    // that is infinite.
+    result->alignment = aligner.Align(data, candidate_rules, source + " data tree");
     if (!std::isfinite(result->alignment.distance)) {
       result->alignment = aligner.Align(data, source + " data tree");
     }
@@ -480,8 +515,8 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       AlignmentConstraints group;
       for (const int p : members) group.forbidden.push_back({p, d});
       AlignmentConstraints constraints;
-      group.forbidden.insert(group.forbidden.end(), head_off_cuts.forbidden.begin(),
-                             head_off_cuts.forbidden.end());
+      group.forbidden.insert(group.forbidden.end(), candidate_rules.forbidden.begin(),
+                             candidate_rules.forbidden.end());
       const double cost = under_prior(aligner, data, group, &constraints);
       if (cost < best_alternative) {
         best_alternative = cost;

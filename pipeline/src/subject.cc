@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -220,6 +221,31 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
     }
   }
   return leaves;
+}
+
+std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_distance,
+                                      double min_radius) {
+  std::vector<int> spurs;
+  const std::vector<int> near_ids = LeavesNearCuts(tree, cut_distance);
+  if (near_ids.empty()) return spurs;
+  const std::set<int> near(near_ids.begin(), near_ids.end());
+  const WeightedTree& data = tree.tree;
+  const std::vector<std::vector<TreeNeighbor>> adjacency = data.Adjacency();
+  for (int i = 0; i < data.NumVertices(); ++i) {
+    if (adjacency[i].size() != 1 || near.count(data.Vertex(i).id) ||
+        i >= static_cast<int>(tree.radius.size()) || !(tree.radius[i] >= min_radius)) {
+      continue;
+    }
+    const int junction = adjacency[i][0].vertex;
+    for (const TreeNeighbor& sibling : adjacency[junction]) {
+      if (sibling.vertex != i && adjacency[sibling.vertex].size() == 1 &&
+          near.count(data.Vertex(sibling.vertex).id)) {
+        spurs.push_back(data.Vertex(i).id);
+        break;
+      }
+    }
+  }
+  return spurs;
 }
 
 Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, double start,

@@ -408,6 +408,37 @@ TEST(SubjectTest, LeavesNearCuts) {
   EXPECT_EQ(LeavesNearCuts(tree, 0.25), (std::vector<int>{7, 5, 6}));
 }
 
+TEST(SubjectTest, SpursBesideCutLeaves) {
+  // The torso's junction 10 carries the head, the crotch, one free hand and
+  // a folded arm forking at junction 11 into a thick elbow point (14), the
+  // hand (15, which a loop cut opened: the cut is at it) and a thin twig
+  // (17).
+  SkeletonTree tree;
+  tree.tree.AddVertex(10, "junction", std::array<double, 3>{0, 1.3, 0});
+  tree.tree.AddVertex(11, "junction", std::array<double, 3>{-0.2, 1.3, 0});
+  tree.tree.AddVertex(12, "leaf", std::array<double, 3>{0, 1.7, 0});
+  tree.tree.AddVertex(13, "leaf", std::array<double, 3>{0, 0.8, 0});
+  tree.tree.AddVertex(14, "leaf", std::array<double, 3>{-0.35, 1.3, 0});
+  tree.tree.AddVertex(15, "leaf", std::array<double, 3>{-0.1, 1.25, 0.1});
+  tree.tree.AddVertex(16, "leaf", std::array<double, 3>{0.5, 1.3, 0});
+  tree.tree.AddVertex(17, "leaf", std::array<double, 3>{-0.2, 1.1, 0});
+  for (const auto& [u, v] : std::vector<std::pair<int, int>>{
+           {10, 11}, {10, 12}, {10, 13}, {10, 16}, {11, 14}, {11, 15}, {11, 17}}) {
+    tree.tree.AddEdge(u, v, 0.2);
+  }
+  tree.radius = {0.1, 0.06, 0.1, 0.1, 0.05, 0.04, 0.02, 0.01};
+  EXPECT_TRUE(SpursBesideCutLeaves(tree, 0.04, 0.03).empty());  // no cut
+  tree.cuts = {{-0.1, 1.25, 0.11}};
+  EXPECT_EQ(SpursBesideCutLeaves(tree, 0.04, 0.03), (std::vector<int>{14}));
+  EXPECT_EQ(SpursBesideCutLeaves(tree, 0.04, 0.005), (std::vector<int>{14, 17}));
+  EXPECT_TRUE(SpursBesideCutLeaves(tree, 0.04, 0.06).empty());  // the elbow too thin
+  EXPECT_TRUE(SpursBesideCutLeaves(tree, 0.005, 0.03).empty());  // the hand off the cut
+  // A cut at the free hand instead: the thick leaves beside it on junction
+  // 10 (head, crotch) count, the hand itself (at the cut) never does.
+  tree.cuts = {{0.5, 1.31, 0}};
+  EXPECT_EQ(SpursBesideCutLeaves(tree, 0.04, 0.03), (std::vector<int>{12, 13}));
+}
+
 TEST(SubjectTest, KneeBendPointsWhereTheKneeGoes) {
   // Crotch at (0, 1, 0); one leg bends its knee forward (+Z) by 0.1, the
   // other runs straight to its foot. Height 2: hip 0.1 along, ankle 0.12

@@ -64,6 +64,16 @@ Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, doub
 /// loop made, where it touched (a hand held on the head).
 std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance);
 
+/// The ids of the leaves of `tree` that look like a folded elbow's point
+/// beside a hand that a loop cut made a leaf, in vertex order: leaves
+/// farther than `cut_distance` from every cut and at least `min_radius`
+/// thick whose junction also carries a leaf within `cut_distance` of a
+/// cut. With a folded arm's hand held against the body the skeleton forks
+/// at the fold, into a thick branch to the elbow and one to the hand,
+/// whose contact the cut opened.
+std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_distance,
+                                      double min_radius);
+
 /// Where a leg's knee bends, made horizontal: along the skeleton path of
 /// `tree` from the crotch's vertex index `crotch` to the foot's index
 /// `foot`, the point farthest from the chord between 0.05 x `height` from
