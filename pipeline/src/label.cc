@@ -393,6 +393,19 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     return nullptr;
   };
+  // A head whose leaf a loop cut made (within 0.08 x height of a cut) sits
+  // where a hand on the head touched it: its label goes one leaf radius
+  // back along the branch towards the torso, inside the head
+  // (HeadPosition). Measured on cached skeletons: 3 frames of 600 and 1 of
+  // 400 right that were wrong, none lost; 0.5 to 1.5 radii alike.
+  {
+    PartLabel* head = find("head");
+    const PartLabel* torso = find("torso");
+    if (head && head->found && torso && torso->found) {
+      head->position = HeadPosition(result->tree, data.IndexOf(head->data_vertex),
+                                    data.IndexOf(torso->data_vertex), 0.08 * subject.height);
+    }
+  }
   if (options.facing) {
     subject.facing = Horizontal(options.facing->normalized(), subject.up);
     subject.facing_source = "option";

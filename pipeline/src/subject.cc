@@ -223,6 +223,20 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
   return leaves;
 }
 
+Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, double cut_distance) {
+  const std::vector<Eigen::Vector3d> path = PathPolyline(tree, head, torso, "HeadPosition");
+  const TreeVertex& vertex = tree.tree.Vertex(head);
+  const std::vector<int> near = LeavesNearCuts(tree, cut_distance);
+  if (std::find(near.begin(), near.end(), vertex.id) != near.end() &&
+      head < static_cast<int>(tree.radius.size())) {
+    return PointAlong(path, tree.radius[head]);
+  }
+  if (vertex.position) {
+    return {(*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]};
+  }
+  return path.front();
+}
+
 std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_distance,
                                       double min_radius) {
   std::vector<int> spurs;

@@ -72,7 +72,8 @@ SilhouetteSet RenderRing(const TriangleMesh& mesh, int num_cameras) {
 }
 
 // The result's own consistency: labels agree with the certificate, which
-// passes the checker; found labels sit on data tree vertices.
+// passes the checker; found labels sit on data tree vertices (a head within
+// its leaf's radius of it: HeadPosition).
 void ExpectConsistent(const LabelResult& result) {
   std::string why;
   EXPECT_TRUE(CheckAlignment(result.pattern, result.tree.tree, result.alignment, &why)) << why;
@@ -84,7 +85,13 @@ void ExpectConsistent(const LabelResult& result) {
     const int index = result.tree.tree.IndexOf(label.data_vertex);
     ASSERT_GE(index, 0);
     const auto& p = *result.tree.tree.Vertex(index).position;
-    EXPECT_NEAR((label.position - Eigen::Vector3d(p[0], p[1], p[2])).norm(), 0.0, 1e-12);
+    const double off = (label.position - Eigen::Vector3d(p[0], p[1], p[2])).norm();
+    if (label.name == "head") {
+      ASSERT_LT(index, static_cast<int>(result.tree.radius.size()));
+      EXPECT_LE(off, result.tree.radius[index] + 1e-12);
+    } else {
+      EXPECT_NEAR(off, 0.0, 1e-12) << label.name;
+    }
   }
   EXPECT_GE(result.confidence.margin, 0.0);
   EXPECT_NEAR(result.confidence.relative_cost,
@@ -437,6 +444,30 @@ TEST(SubjectTest, SpursBesideCutLeaves) {
   // 10 (head, crotch) count, the hand itself (at the cut) never does.
   tree.cuts = {{0.5, 1.31, 0}};
   EXPECT_EQ(SpursBesideCutLeaves(tree, 0.04, 0.03), (std::vector<int>{12, 13}));
+}
+
+TEST(SubjectTest, HeadPositionStepsBackFromACut) {
+  // The torso's vertex at (0, 1), the head's leaf at (0, 1.3) with radius
+  // 0.1, its branch straight down; a hand elsewhere.
+  SkeletonTree tree;
+  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 1, 0});
+  tree.tree.AddVertex(1, "leaf", std::array<double, 3>{0, 1.3, 0});
+  tree.tree.AddVertex(2, "leaf", std::array<double, 3>{0.5, 1, 0});
+  tree.tree.AddVertex(3, "leaf", std::array<double, 3>{0, 0, 0});
+  tree.tree.AddEdge(1, 0, 0.3);  // polyline from the head down
+  tree.tree.AddEdge(0, 2, 0.5);
+  tree.tree.AddEdge(0, 3, 1.0);
+  tree.polylines = {{{0, 1.3, 0}, {0, 1.15, 0}, {0, 1, 0}},
+                    {{0, 1, 0}, {0.5, 1, 0}},
+                    {{0, 1, 0}, {0, 0, 0}}};
+  tree.radius = {0.15, 0.1, 0.02, 0.03};
+  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.3, 0)));  // no cut
+  tree.cuts = {{0.5, 1, 0}};  // a cut at the hand
+  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.3, 0)));
+  tree.cuts = {{0.05, 1.32, 0}};  // a cut at the head: one radius back
+  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.2, 0)));
+  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.03).isApprox(Eigen::Vector3d(0, 1.3, 0)));
+  EXPECT_THROW(HeadPosition(tree, 7, 0, 0.08), std::invalid_argument);
 }
 
 TEST(SubjectTest, KneeBendPointsWhereTheKneeGoes) {

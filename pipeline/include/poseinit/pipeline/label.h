@@ -78,6 +78,9 @@ struct PartLabel {
   /// data_vertex is -1 and position is unset.
   bool found = false;
   int data_vertex = -1;
+  /// The data vertex's position; for a head whose leaf a loop cut made
+  /// (where a hand on the head touched it), one leaf radius back along its
+  /// branch, inside the head (HeadPosition).
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
 

@@ -64,6 +64,13 @@ Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, doub
 /// loop made, where it touched (a hand held on the head).
 std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance);
 
+/// Where the head's label goes: at its leaf (tree vertex index `head`), or,
+/// when a loop cut made that leaf (within `cut_distance` of a cut: where a
+/// hand held on the head touched it), one leaf radius back along the path
+/// towards the torso's vertex (index `torso`), inside the head. Throws
+/// std::invalid_argument for an index out of range.
+Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, double cut_distance);
+
 /// The ids of the leaves of `tree` that look like a folded elbow's point
 /// beside a hand that a loop cut made a leaf, in vertex order: leaves
 /// farther than `cut_distance` from every cut and at least `min_radius`
