@@ -286,10 +286,11 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // loses what it gains.)
   // The distance is of the shape's height as measured, the same for every
   // trial height below and for the final alignment: one list per candidate.
+  const double measured_height = subject.height;  // before the trial heights
   std::vector<AlignmentConstraints> off_cuts(candidates.size());
   if (head_id >= 0) {
     for (size_t i = 0; i < candidates.size(); ++i) {
-      for (const int leaf : LeavesNearCuts(candidates[i], 0.04 * subject.height)) {
+      for (const int leaf : LeavesNearCuts(candidates[i], 0.04 * measured_height)) {
         off_cuts[i].forbidden.push_back({head_id, leaf});
       }
     }
@@ -302,14 +303,15 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // hand's are of about the same length on a folded arm, so the plain
   // alignment picks either; a real hand beside a cut stub (an arm bridged
   // to the body) is thin, or much cheaper than the alternative. (Measured
-  // on cached skeletons: 0.03 to 0.12 x height alike; without the
-  // thickness the rule loses as much as it gains.)
+  // on cached skeletons: prices of 0.06 to 0.12 x height within a point of
+  // each other; without the thickness bound the rule gains less than half
+  // as much.)
   std::vector<AlignmentConstraints> off_spurs = off_cuts;
   std::vector<bool> has_spurs(candidates.size(), false);
-  const double spur_price = EdgeCost(options.cost, 0.06 * subject.height, 0.0);
+  const double spur_price = EdgeCost(options.cost, 0.06 * measured_height, 0.0);
   for (size_t i = 0; i < candidates.size(); ++i) {
     for (const int leaf :
-         SpursBesideCutLeaves(candidates[i], 0.04 * subject.height, 0.03 * subject.height)) {
+         SpursBesideCutLeaves(candidates[i], 0.04 * measured_height, 0.03 * measured_height)) {
       for (const TreeVertex& p : pattern.Vertices()) {
         if (PartType(p.label) == "hand") off_spurs[i].forbidden.push_back({p.id, leaf});
       }
@@ -403,7 +405,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const PartLabel* torso = find("torso");
     if (head && head->found && torso && torso->found) {
       head->position = HeadPosition(result->tree, data.IndexOf(head->data_vertex),
-                                    data.IndexOf(torso->data_vertex), 0.08 * subject.height);
+                                    data.IndexOf(torso->data_vertex), 0.08 * measured_height);
     }
   }
   if (options.facing) {

@@ -448,15 +448,16 @@ TEST(SubjectTest, SpursBesideCutLeaves) {
 
 TEST(SubjectTest, HeadPositionStepsBackFromACut) {
   // The torso's vertex at (0, 1), the head's leaf at (0, 1.3) with radius
-  // 0.1, its branch straight down; a hand elsewhere.
+  // 0.1, its branch straight down; a hand elsewhere. Ids differ from
+  // indices (index i has id 10 + i).
   SkeletonTree tree;
-  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 1, 0});
-  tree.tree.AddVertex(1, "leaf", std::array<double, 3>{0, 1.3, 0});
-  tree.tree.AddVertex(2, "leaf", std::array<double, 3>{0.5, 1, 0});
-  tree.tree.AddVertex(3, "leaf", std::array<double, 3>{0, 0, 0});
-  tree.tree.AddEdge(1, 0, 0.3);  // polyline from the head down
-  tree.tree.AddEdge(0, 2, 0.5);
-  tree.tree.AddEdge(0, 3, 1.0);
+  tree.tree.AddVertex(10, "junction", std::array<double, 3>{0, 1, 0});
+  tree.tree.AddVertex(11, "leaf", std::array<double, 3>{0, 1.3, 0});
+  tree.tree.AddVertex(12, "leaf", std::array<double, 3>{0.5, 1, 0});
+  tree.tree.AddVertex(13, "leaf", std::array<double, 3>{0, 0, 0});
+  tree.tree.AddEdge(11, 10, 0.3);  // polyline from the head down
+  tree.tree.AddEdge(10, 12, 0.5);
+  tree.tree.AddEdge(10, 13, 1.0);
   tree.polylines = {{{0, 1.3, 0}, {0, 1.15, 0}, {0, 1, 0}},
                     {{0, 1, 0}, {0.5, 1, 0}},
                     {{0, 1, 0}, {0, 0, 0}}};
@@ -467,6 +468,9 @@ TEST(SubjectTest, HeadPositionStepsBackFromACut) {
   tree.cuts = {{0.05, 1.32, 0}};  // a cut at the head: one radius back
   EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.2, 0)));
   EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.03).isApprox(Eigen::Vector3d(0, 1.3, 0)));
+  // A radius longer than the branch: no further than the torso's vertex.
+  tree.radius[1] = 0.5;
+  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1, 0)));
   EXPECT_THROW(HeadPosition(tree, 7, 0, 0.08), std::invalid_argument);
 }
 

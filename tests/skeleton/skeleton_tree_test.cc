@@ -259,6 +259,43 @@ TEST(SkeletonTreeTest, DetachedChainEndsWhereItLeavesTheJunctionsBall) {
   EXPECT_TRUE(found);
 }
 
+TEST(SkeletonTreeTest, ChainWhollyInsideTheBallIsDetachedAtItsEndEdge) {
+  // A small loop beside a junction 0.5 thick, (0, 0) -> (0.1, 0.1) ->
+  // (0.2, 0) in steps of 0.05 * sqrt(2), then straight back (0.2): all its
+  // points are inside the ball, so detaching it at either end removes only
+  // that end's edge, and the cut is recorded at the new leaf.
+  GraphBuilder graph;
+  graph.radius = 0.5;
+  const int centre = graph.Add(0, 0);
+  graph.radius = 0.01;
+  const int a = graph.Chain(centre, 0.1, 0.1, 2);
+  graph.Connect(graph.Chain(a, 0.2, 0, 2), centre);
+  graph.Chain(centre, 0, 1, 5);
+  graph.Chain(centre, -1, -1, 5);
+  graph.Chain(centre, 1, -1, 5);
+  SkeletonTreeOptions options;
+  options.spur_radius_factor = 0;
+  options.merge_radius_factor = 0;
+  const double step = 0.05 * std::sqrt(2.0);
+  const double total = 1 + 2 * std::sqrt(2.0) + 4 * step + 0.2;
+  int detached = 0;
+  for (const SkeletonTree& candidate : SkeletonToTrees(graph.skeleton, options)) {
+    std::string why;
+    EXPECT_TRUE(candidate.tree.Check(&why)) << why;
+    ASSERT_EQ(candidate.cuts.size(), 1u);
+    bool leaf_at_cut = false;
+    for (const TreeVertex& vertex : candidate.tree.Vertices()) {
+      const Eigen::Vector3d p((*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]);
+      leaf_at_cut |= vertex.label == "leaf" && (p - candidate.cuts[0]).norm() < 1e-9;
+    }
+    if (!leaf_at_cut) continue;  // a cut inside the chain: recorded mid-gap
+    ++detached;
+    const double removed = total - candidate.tree.TotalWeight();
+    EXPECT_TRUE(std::abs(removed - step) < 1e-9 || std::abs(removed - 0.2) < 1e-9) << removed;
+  }
+  EXPECT_EQ(detached, 2);
+}
+
 TEST(SkeletonTreeTest, HandAgainstTheHeadIsOpenedAroundTheHead) {
   // Shoulders at (0, 1); the neck rises to a wide head centred at
   // (0, 1.3), radius 0.1; the skeleton carries on from the head's centre

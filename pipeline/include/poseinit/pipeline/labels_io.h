@@ -19,13 +19,15 @@ namespace poseinit {
 /// "data_tree" (as DataTreeJson: tree JSON with radii and polylines),
 /// "subject", "timings_ms" (stage: milliseconds, in order, and "total");
 /// below them "source", "candidates", "pattern", "options". Positions are
-/// in the input's frame and units. `indent` < 0: one line.
+/// in the input's frame and units; a label's is its data vertex's, but for
+/// a head moved off a loop cut (PartLabel::position). `indent` < 0: one
+/// line.
 std::string LabelsJson(const LabelResult& result, int indent = 2);
 
 /// The skeleton as an ASCII PLY (element vertex: x y z red green blue;
 /// element edge: vertex1 vertex2): every skeleton point grey, the data
-/// tree's vertices dark blue, and the labelled vertices in their label's
-/// colour (LabelColour). Throws std::invalid_argument naming `path` when it
+/// tree's vertices dark blue, and the skeleton point nearest each label's
+/// position in its label's colour (LabelColour). Throws std::invalid_argument naming `path` when it
 /// cannot be written.
 void WriteLabelledSkeletonPly(const std::string& path, const LabelResult& result);
 

@@ -67,7 +67,8 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance);
 /// Where the head's label goes: at its leaf (tree vertex index `head`), or,
 /// when a loop cut made that leaf (within `cut_distance` of a cut: where a
 /// hand held on the head touched it), one leaf radius back along the path
-/// towards the torso's vertex (index `torso`), inside the head. Throws
+/// towards the torso's vertex (index `torso`; at most to that vertex),
+/// inside the head. Throws
 /// std::invalid_argument for an index out of range.
 Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, double cut_distance);
 

@@ -52,7 +52,9 @@ struct SkeletonTree {
   int num_loops_broken = 0;
   /// For each broken loop, where it was cut: for a chain detached from a
   /// node (end point or junction of the cleaned skeleton), the chain's new
-  /// leaf (its first point outside the node's ball); for a cut inside a
+  /// leaf: its first point outside the node's ball, or its second point
+  /// when it lies wholly inside the ball (only its first edge removed; for
+  /// a chain of one edge, the node at its other end); for a cut inside a
   /// chain, the midpoint of the removed skeleton edges (both their outer
   /// ends became leaves).
   std::vector<Eigen::Vector3d> cuts;
