@@ -27,7 +27,6 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-Eigen::Vector3d ToEigen(const std::array<double, 3>& p) { return {p[0], p[1], p[2]}; }
 
 // "head", "hand" or "foot" for an extremity label; "" otherwise.
 std::string PartType(const std::string& label) {
@@ -318,14 +317,14 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       has_spurs[i] = true;
     }
   }
-  // Candidate i's cost under `a`; *off tells whether the hands' staying
+  // Candidate i's cost under `a`; `off` tells whether the hands' staying
   // off the spurs won.
-  const auto candidate_cost = [&](Aligner& a, const WeightedTree& data, size_t i, bool* off) {
+  const auto candidate_cost = [&](Aligner& a, const WeightedTree& data, size_t i, bool& off) {
     const double plain = under_prior(a, data, off_cuts[i], nullptr);
-    if (off) *off = false;
+    off = false;
     if (!has_spurs[i]) return plain;
     const double kept_off = under_prior(a, data, off_spurs[i], nullptr);
-    if (off) *off = kept_off <= plain + spur_price;
+    off = kept_off <= plain + spur_price;
     return std::min(plain + spur_price, kept_off);
   };
   // Heights to try: the given one, or the body model scaled to the shape's
@@ -341,6 +340,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   double best_relative = std::numeric_limits<double>::infinity();
   double best_height = subject.height;
   int best = 0;
+  bool hands_off_spurs = false;  // for the best candidate at the best height
   std::vector<double> best_costs;
   for (const double height : heights) {
     const WeightedTree model = options.pattern ? *options.pattern : BodyModel(height);
@@ -348,12 +348,14 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const double weight = TotalDeletionCost(model, options.cost);
     std::vector<double> costs;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      costs.push_back(candidate_cost(height_aligner, candidates[i].tree, i, nullptr));
+      bool off = false;
+      costs.push_back(candidate_cost(height_aligner, candidates[i].tree, i, off));
       const double relative = weight > 0 ? costs.back() / weight : costs.back();
       if (relative < best_relative) {
         best_relative = relative;
         best_height = height;
         best = static_cast<int>(i);
+        hands_off_spurs = off;
       }
     }
     result->height_fits.push_back({height, *std::min_element(costs.begin(), costs.end()) /
@@ -367,8 +369,6 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->candidate_index = best;
   result->tree = std::move(candidates[best]);
   const WeightedTree& data = result->tree.tree;
-  bool hands_off_spurs = false;
-  candidate_cost(aligner, data, best, &hands_off_spurs);
   const AlignmentConstraints& candidate_rules = hands_off_spurs ? off_spurs[best] : off_cuts[best];
   AlignmentConstraints prior_constraints;
   under_prior(aligner, data, candidate_rules, &prior_constraints);

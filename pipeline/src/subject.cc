@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -20,6 +21,8 @@ double ExtentAlong(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajo
   const Eigen::VectorXd along = points * direction.normalized();
   return along.maxCoeff() - along.minCoeff();
 }
+
+Eigen::Vector3d ToEigen(const std::array<double, 3>& p) { return {p[0], p[1], p[2]}; }
 
 namespace {
 
@@ -73,9 +76,7 @@ std::vector<Eigen::Vector3d> PathPolyline(const SkeletonTree& tree, int from, in
   std::reverse(path.begin(), path.end());
   if (path.empty()) {
     const TreeVertex& vertex = tree.tree.Vertex(from);
-    path.push_back(vertex.position ? Eigen::Vector3d((*vertex.position)[0], (*vertex.position)[1],
-                                                     (*vertex.position)[2])
-                                   : Eigen::Vector3d::Zero());
+    path.push_back(vertex.position ? ToEigen(*vertex.position) : Eigen::Vector3d::Zero());
   }
   return path;
 }
@@ -212,7 +213,7 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
   for (int i = 0; i < tree.tree.NumVertices(); ++i) {
     const TreeVertex& vertex = tree.tree.Vertex(i);
     if (adjacency[i].size() != 1 || !vertex.position) continue;
-    const Eigen::Vector3d p((*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]);
+    const Eigen::Vector3d p = ToEigen(*vertex.position);
     for (const Eigen::Vector3d& cut : tree.cuts) {
       if ((p - cut).norm() < distance) {
         leaves.push_back(vertex.id);
@@ -231,10 +232,7 @@ Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, doub
       head < static_cast<int>(tree.radius.size())) {
     return PointAlong(path, tree.radius[head]);
   }
-  if (vertex.position) {
-    return {(*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]};
-  }
-  return path.front();
+  return vertex.position ? ToEigen(*vertex.position) : path.front();
 }
 
 std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_distance,

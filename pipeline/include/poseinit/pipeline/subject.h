@@ -4,12 +4,16 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "poseinit/skeleton/skeleton_tree.h"
 
 namespace poseinit {
+
+/// A tree vertex's position (TreeVertex::position) as an Eigen vector.
+Eigen::Vector3d ToEigen(const std::array<double, 3>& p);
 
 /// max - min of the points' coordinates along `direction` (normalised
 /// here; must be non-zero). 0 for no point.
