@@ -337,52 +337,105 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       heights.push_back(factor * subject.height);
     }
   }
-  double best_relative = std::numeric_limits<double>::infinity();
-  double best_height = subject.height;
-  int best = 0;
-  bool hands_off_spurs = false;  // for the best candidate at the best height
-  std::vector<double> best_costs;
-  for (const double height : heights) {
-    const WeightedTree model = options.pattern ? *options.pattern : BodyModel(height);
-    Aligner height_aligner(model, align_options);
-    const double weight = TotalDeletionCost(model, options.cost);
-    std::vector<double> costs;
-    for (size_t i = 0; i < candidates.size(); ++i) {
-      bool off = false;
-      costs.push_back(candidate_cost(height_aligner, candidates[i].tree, i, off));
-      const double relative = weight > 0 ? costs.back() / weight : costs.back();
-      if (relative < best_relative) {
-        best_relative = relative;
-        best_height = height;
-        best = static_cast<int>(i);
-        hands_off_spurs = off;
+  // The best candidate tree and height for body models of the given
+  // proportions.
+  struct Fit {
+    double relative = std::numeric_limits<double>::infinity();
+    double height = 0.0;
+    int candidate = 0;
+    bool hands_off_spurs = false;  // for that candidate at that height
+    std::vector<double> costs;     // of every candidate at that height
+  };
+  const auto fit_models = [&](const BodyProportions& proportions) {
+    Fit fit;
+    fit.height = subject.height;
+    for (const double height : heights) {
+      const WeightedTree model = options.pattern ? *options.pattern : BodyModel(height, proportions);
+      Aligner height_aligner(model, align_options);
+      const double weight = TotalDeletionCost(model, options.cost);
+      std::vector<double> costs;
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        bool off = false;
+        costs.push_back(candidate_cost(height_aligner, candidates[i].tree, i, off));
+        const double relative = weight > 0 ? costs.back() / weight : costs.back();
+        if (relative < fit.relative) {
+          fit.relative = relative;
+          fit.height = height;
+          fit.candidate = static_cast<int>(i);
+          fit.hands_off_spurs = off;
+        }
+      }
+      result->height_fits.push_back({height, options.pattern ? 0.0 : proportions.leg,
+                                     *std::min_element(costs.begin(), costs.end()) /
+                                         (weight > 0 ? weight : 1.0)});
+      if (height == fit.height) fit.costs = costs;
+    }
+    return fit;
+  };
+  // A fit's alignment (under the prior; without it where it forbids
+  // everything) and the rules of its candidate.
+  const auto align_fit = [&](const Fit& fit, const WeightedTree& model,
+                             AlignmentConstraints* rules) {
+    Aligner aligner(model, align_options);
+    const WeightedTree& data = candidates[fit.candidate].tree;
+    *rules = fit.hands_off_spurs ? off_spurs[fit.candidate] : off_cuts[fit.candidate];
+    AlignmentConstraints prior_constraints;
+    under_prior(aligner, data, *rules, &prior_constraints);
+    Alignment alignment = aligner.Align(data, prior_constraints, source + " data tree");
+    if (!std::isfinite(alignment.distance)) {
+      // The prior forbids everything (no data vertex in the upper half,
+      // say): fall back to the alignment without it (the head still off the
+      // cuts, the hands off the spurs if that won), and to the plain one if
+      // even that is infinite.
+      alignment = aligner.Align(data, *rules, source + " data tree");
+      if (!std::isfinite(alignment.distance)) {
+        alignment = aligner.Align(data, source + " data tree");
       }
     }
-    result->height_fits.push_back({height, *std::min_element(costs.begin(), costs.end()) /
-                                               (weight > 0 ? weight : 1.0)});
-    if (height == best_height) best_costs = costs;
-  }
-  subject.height = best_height;
-  if (!options.pattern) result->pattern = BodyModel(best_height);
-  Aligner aligner(result->pattern, align_options);
-  result->candidate_costs = best_costs;
-  result->candidate_index = best;
-  result->tree = std::move(candidates[best]);
-  const WeightedTree& data = result->tree.tree;
-  const AlignmentConstraints& candidate_rules = hands_off_spurs ? off_spurs[best] : off_cuts[best];
-  AlignmentConstraints prior_constraints;
-  under_prior(aligner, data, candidate_rules, &prior_constraints);
-  result->alignment = aligner.Align(data, prior_constraints, source + " data tree");
-  if (!std::isfinite(result->alignment.distance)) {
-    // The prior forbids everything (no data vertex in the upper half, say):
-    // fall back to the alignment without it (the head still off the cuts,
-    // the hands off the spurs if that won), and to the plain one if even
-    // that is infinite.
-    result->alignment = aligner.Align(data, candidate_rules, source + " data tree");
-    if (!std::isfinite(result->alignment.distance)) {
-      result->alignment = aligner.Align(data, source + " data tree");
+    return alignment;
+  };
+  const auto all_found = [&](const WeightedTree& model, const Alignment& alignment, int candidate) {
+    for (const PartLabel& label : LabelsOf(model, candidates[candidate].tree, alignment)) {
+      if (!PartType(label.name).empty() && !label.found) return false;
+    }
+    return true;
+  };
+  Fit fit = fit_models(BodyProportions());
+  result->pattern = options.pattern ? *options.pattern : BodyModel(fit.height);
+  AlignmentConstraints candidate_rules;
+  result->alignment = align_fit(fit, result->pattern, &candidate_rules);
+  // Short legs: when the body model leaves an extremity unlabelled (it
+  // deleted a leg rather than stretch it over a short one), a model whose
+  // legs are a third as long (the trunk longer by as much: the same
+  // shoulder height) is fitted too, and wins when it fits better and labels
+  // every extremity. Legs joined in the mesh down to the ankles (Rigged
+  // Figure's rest pose) or a cartoon's stubs give such a tree. (Tried as a
+  // free choice among all fits, the short model lost 5-6 points on
+  // generated subjects.)
+  constexpr double kShortLegScale = 1.0 / 3.0;
+  if (!options.pattern && !all_found(result->pattern, result->alignment, fit.candidate)) {
+    BodyProportions short_legs;
+    short_legs.leg = kShortLegScale * short_legs.leg;
+    short_legs.trunk = BodyProportions().trunk + BodyProportions().leg - short_legs.leg;
+    const Fit short_fit = fit_models(short_legs);
+    if (short_fit.relative < fit.relative) {
+      const WeightedTree short_model = BodyModel(short_fit.height, short_legs);
+      AlignmentConstraints short_rules;
+      const Alignment short_alignment = align_fit(short_fit, short_model, &short_rules);
+      if (all_found(short_model, short_alignment, short_fit.candidate)) {
+        fit = short_fit;
+        result->pattern = short_model;
+        result->alignment = short_alignment;
+        candidate_rules = short_rules;
+      }
     }
   }
+  subject.height = fit.height;
+  Aligner aligner(result->pattern, align_options);
+  result->candidate_costs = fit.costs;
+  result->candidate_index = fit.candidate;
+  result->tree = std::move(candidates[fit.candidate]);
+  const WeightedTree& data = result->tree.tree;
   result->timings_ms.push_back({"align", MillisecondsSince(start)});
 
   // Labels, then left and right.

@@ -117,8 +117,9 @@ std::string LabelsJson(const LabelResult& result, int indent) {
                      {"facing_source", s.facing_source},
                      {"left", Point(s.left)}};
   Json fits = Json::array();
-  for (const auto& [height, relative] : result.height_fits) {
-    fits.push_back({{"height", height}, {"relative_cost", relative}});
+  for (const ModelFit& fit : result.height_fits) {
+    fits.push_back(
+        {{"height", fit.height}, {"leg", fit.leg}, {"relative_cost", fit.relative_cost}});
   }
   json["subject"]["height_fits"] = fits;
   Json timings = Json::object();

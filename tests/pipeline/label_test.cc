@@ -179,6 +179,43 @@ TEST(LabelTest, GivenHeightIsUsedAsIs) {
   EXPECT_NEAR(result.pattern.TotalWeight(), BodyModel(1.75).TotalWeight(), 1e-12);
 }
 
+// Legs pressed together (thighs 2 degrees inwards, toes turned out) join in
+// the mesh down to the ankles: the skeleton's crotch is 0.15 m above the
+// floor, with a short branch to each foot. The body model deletes a leg
+// rather than stretch both over those stubs; the short-legged model labels
+// both feet, and wins.
+TEST(LabelTest, LegsJoinedToTheAnklesTakeTheShortLeggedModel) {
+  const SubjectSpec spec = ParsePoseJson(
+      R"({"schema_version": 1, "base": "tpose", "proportions": {"girth": 1.2},
+          "joints": {"left_hip": {"abduction": -2, "twist": -40},
+                     "right_hip": {"abduction": -2, "twist": -40}}})",
+      "legs together");
+  const SyntheticHuman human = MakeSyntheticHuman(spec.pose, spec.shape);
+  const GroundTruth truth = TruthOf(human);
+  const LabelResult result = LabelMesh(human.mesh, "legs together", LabelOptions());
+  ExpectConsistent(result);
+  const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
+  EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+  // The pattern used is the short-legged one, and both kinds were fitted.
+  const WeightedTree model = BodyModel(result.subject.height);
+  const std::vector<std::vector<TreeNeighbor>> used = result.pattern.Adjacency();
+  const int crotch = result.pattern.IndexOf(kCrotch);
+  const int foot = result.pattern.IndexOf(kLeftFoot);
+  double leg = 0;
+  for (const TreeNeighbor& n : used[crotch]) {
+    if (n.vertex == foot) leg = result.pattern.Edge(n.edge).weight;
+  }
+  EXPECT_NEAR(leg, BodyProportions().leg / 3 * result.subject.height, 1e-9);
+  EXPECT_NEAR(result.pattern.TotalWeight(), model.TotalWeight() - 2 * leg, 1e-9);
+  bool default_fitted = false;
+  bool short_fitted = false;
+  for (const ModelFit& fit : result.height_fits) {
+    default_fitted |= std::abs(fit.leg - BodyProportions().leg) < 1e-12;
+    short_fitted |= std::abs(fit.leg - BodyProportions().leg / 3) < 1e-12;
+  }
+  EXPECT_TRUE(default_fitted && short_fitted);
+}
+
 TEST(LabelTest, EmptyHullIsOneClearError) {
   const SyntheticHuman human = MakeSyntheticHuman(NamedPose("standing"), BodyShape());
   SilhouetteSet set = RenderRing(human.mesh, 4);
@@ -532,10 +569,6 @@ class SharedMeshTest : public ::testing::TestWithParam<std::string> {};
 // does not handle yet"): these assert that nothing is labelled wrongly.
 const std::map<std::string, std::string>& KnownFailures() {
   static const std::map<std::string, std::string> known = {
-      {"rigged_figure/rigged_figure_joints.json",
-       "the mesh's legs are joined down to the ankles, so the skeleton's crotch "
-       "junction sits 0.19 m above the floor; the optimum deletes a leg, which is "
-       "reported not found"},
       {"greenman/greenman_joints.json",
        "a cartoon blob 2.7 m wide with stubby limbs: the curve skeleton usually has "
        "two end points and no junction, which is refused with one clear error; when "
@@ -571,14 +604,6 @@ TEST_P(SharedMeshTest, LabelledCorrectlyWithSides) {
   if (known != KnownFailures().end()) {
     std::cout << "known failure, " << GetParam() << ": " << known->second << "\n"
               << Describe(score) << "\n";
-    if (GetParam().find("rigged_figure") != std::string::npos) {
-      // What it labels is right; the leg it cannot place is not found.
-      for (const ExtremityScore& e : score.extremities) {
-        if (e.found) {
-          EXPECT_TRUE(e.side_correct) << e.name << " found but wrong";
-        }
-      }
-    }
     return;
   }
   const std::string facing = "; facing " + std::to_string(result.subject.facing.x()) + "," +

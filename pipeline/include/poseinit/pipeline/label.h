@@ -130,6 +130,15 @@ struct SubjectInfo {
   Eigen::Vector3d left = Eigen::Vector3d::UnitX();
 };
 
+/// One body model tried: its height, its legs (crotch to foot) as a
+/// fraction of that height (0 for a pattern given in LabelOptions), and the
+/// least cost relative to its weight over the candidate trees.
+struct ModelFit {
+  double height = 0.0;
+  double leg = 0.0;
+  double relative_cost = 0.0;
+};
+
 /// Wall-clock milliseconds of each stage, in order.
 using StageTimings = std::vector<std::pair<std::string, double>>;
 
@@ -161,9 +170,12 @@ struct LabelResult {
   SkeletonTree tree;
   std::vector<double> candidate_costs;
   int candidate_index = 0;
-  /// Subject heights tried (when the height was not given) and the best
-  /// relative cost of the body model at each; the least won.
-  std::vector<std::pair<double, double>> height_fits;
+  /// Body models tried: subject heights (several when the height was not
+  /// given), of the default proportions and, when those left an extremity
+  /// unlabelled, with short legs; and the best relative cost of each. The
+  /// least won (of the short-legged ones, only if it labels every
+  /// extremity).
+  std::vector<ModelFit> height_fits;
   /// The options used.
   LabelOptions options;
   StageTimings timings_ms;
