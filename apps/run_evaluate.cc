@@ -85,6 +85,11 @@ int RunEvaluate(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--resolution", resolutions, "voxel resolutions of the hull, a list")
       ->capture_default_str();
+  app.add_option("--fill-holes", options.label.hull.fill_holes_area,
+                 "fill holes of at most this many pixels in each silhouette before carving "
+                 "(0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   app.add_option("--modes", modes,
                  "alignment modes, a list of rooted, rooted-unrooted, unrooted-rooted, unrooted")
       ->capture_default_str();
@@ -126,7 +131,8 @@ int RunEvaluate(int argc, char** argv) {
     }
   }
   if (!options.meshes_dir.empty()) {
-    for (const char* option : {"--views", "--noise", "--resolution", "--subjects", "--shapes"}) {
+    for (const char* option :
+         {"--views", "--noise", "--resolution", "--subjects", "--shapes", "--fill-holes"}) {
       if (app.count(option) > 0) {
         throw std::invalid_argument(std::string(option) + ": not used with --meshes");
       }

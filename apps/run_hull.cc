@@ -57,6 +57,11 @@ int RunHull(int argc, char** argv) {
                  "than this, 0..254")
       ->capture_default_str()
       ->check(CLI::Range(0, 254));
+  app.add_option("--fill-holes", options.fill_holes_area,
+                 "fill holes of at most this many pixels in each silhouette (background "
+                 "not connected to the image border: segmentation noise) before carving; 0: none")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   int dilate = 0;
   int erode = 0;
   app.add_option("--dilate", dilate,

@@ -7,6 +7,7 @@ add_library(poseinit_visualhull
   src/noise.cc
   src/render.cc
   src/rig.cc
+  src/silhouette.cc
   src/surface.cc
   src/synthetic_human.cc
 )

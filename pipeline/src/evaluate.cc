@@ -1013,6 +1013,11 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
       first = false;
     }
     out << "), " << o.width << "x" << o.height << " silhouettes from a ring of cameras";
+    if (o.label.hull.fill_holes_area > 0) {
+      out << " (holes up to " << o.label.hull.fill_holes_area << " pixels filled before carving)";
+    } else {
+      out << " (holes not filled)";
+    }
   }
   out << "; " << report.conditions.size() << " condition(s), " << report.frames.size()
       << " frames in " << Fixed(report.wall_s, 1) << " s on " << report.num_workers
@@ -1210,6 +1215,7 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     options["noise"] = o.noise;
     options["resolutions"] = o.resolutions;
     options["image_size"] = {o.width, o.height};
+    options["fill_holes_area"] = o.label.hull.fill_holes_area;
   } else {
     options["meshes"] = o.meshes_dir;
   }

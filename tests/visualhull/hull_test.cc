@@ -547,6 +547,88 @@ TEST(Hull, NoisySilhouettesGiveOnePiece) {
   EXPECT_GE(hull.num_components, 1);
 }
 
+// A hole in one view carves a tunnel through the hull: the generated
+// subject seen by 8 cameras, with discs of radius 3 pixels (29 pixels, the
+// strong noise of `evaluate`) punched into every view's silhouette. Filled
+// (the default), the hull keeps genus 0 and nearly every voxel; not filled,
+// voxels go and the surface gains handles.
+TEST(Hull, SmallHolesInTheSilhouettesDoNotTunnelThroughTheHull) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("apose"), BodyShape());
+  const CameraSet cameras = Ring(8);
+  const std::vector<Mask> clean = RenderSilhouettes(human.mesh, cameras);
+  std::vector<Mask> holed = clean;
+  SilhouetteNoiseOptions noise;
+  noise.num_holes = 6;
+  noise.hole_radius = 3.0;
+  noise.seed = 3;
+  for (size_t v = 0; v < holed.size(); ++v) {
+    holed[v] = AddSilhouetteNoise(holed[v], noise, static_cast<uint32_t>(v));
+  }
+  HullOptions options;
+  EXPECT_EQ(options.fill_holes_area, 64);
+  const HullResult reference = CarveVisualHull(cameras, clean, options);
+  const HullResult filled = CarveVisualHull(cameras, holed, options);
+  options.fill_holes_area = 0;
+  const HullResult tunnelled = CarveVisualHull(cameras, holed, options);
+  const auto count = [](const HullResult& hull) {
+    return std::count(hull.occupancy.occupied.begin(), hull.occupancy.occupied.end(), 1);
+  };
+  // Measured: 23144 voxels clean, 22868 filled (discs that fell across the
+  // outline are notches, not holes, and carve), 21040 not filled; Euler
+  // characteristic 2, 2 and -4 (three handles).
+  EXPECT_LT(4 * (count(reference) - count(filled)), count(reference) - count(tunnelled));
+  EXPECT_EQ(AnalyzeMesh(reference.mesh).euler_characteristic, 2);
+  EXPECT_EQ(AnalyzeMesh(filled.mesh).euler_characteristic, 2);
+  EXPECT_LT(AnalyzeMesh(tunnelled.mesh).euler_characteristic, 2);}
+
+TEST(Silhouette, FillSmallHolesFillsOnlySmallEnclosedHoles) {
+  // A 40 x 30 foreground block with holes of 1, 9 (3 x 3), 64 (8 x 8) and
+  // 81 (9 x 9) pixels, and a notch open to the outside.
+  Mask mask(60, 50);
+  for (int y = 5; y < 35; ++y) {
+    for (int x = 5; x < 45; ++x) mask.Set(x, y, true);
+  }
+  const auto punch = [&](int x0, int y0, int size) {
+    for (int y = y0; y < y0 + size; ++y) {
+      for (int x = x0; x < x0 + size; ++x) mask.Set(x, y, false);
+    }
+  };
+  punch(8, 8, 1);
+  punch(12, 8, 3);
+  punch(8, 20, 8);
+  punch(25, 20, 9);
+  for (int y = 5; y < 9; ++y) mask.Set(40, y, false);  // a notch from the top edge
+  const Mask filled = FillSmallHoles(mask, 64);
+  EXPECT_TRUE(filled.IsForeground(8, 8));
+  EXPECT_TRUE(filled.IsForeground(13, 9));
+  EXPECT_TRUE(filled.IsForeground(11, 23));  // exactly 64 pixels: filled
+  EXPECT_FALSE(filled.IsForeground(29, 24));  // 81 pixels: kept
+  EXPECT_FALSE(filled.IsForeground(40, 6));   // open to the outside: kept
+  EXPECT_FALSE(filled.IsForeground(0, 0));
+  EXPECT_EQ(filled.CountForeground(), mask.CountForeground() + 1 + 9 + 64);
+  // Diagonal neighbours do not join background pixels (4-connected): a
+  // hole touching the notch only at a corner is still a hole.
+  Mask corner = mask;
+  corner.Set(41, 9, false);
+  EXPECT_TRUE(FillSmallHoles(corner, 64).IsForeground(41, 9));
+  // A hole at the image border is not enclosed.
+  Mask border(10, 10);
+  for (int y = 0; y < 10; ++y) {
+    for (int x = 0; x < 10; ++x) border.Set(x, y, x != 0 || y != 5);
+  }
+  EXPECT_FALSE(FillSmallHoles(border, 64).IsForeground(0, 5));
+  // Nothing to do, and bad input.
+  EXPECT_EQ(FillSmallHoles(mask, 0).pixels, mask.pixels);
+  Mask broken(4, 4);
+  broken.pixels.pop_back();
+  EXPECT_THROW(FillSmallHoles(broken, 64), std::invalid_argument);
+  HullOptions options;
+  options.fill_holes_area = -1;
+  std::string why;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("fill_holes_area"), std::string::npos) << why;
+}
+
 // --------------------------------------------------- the Middlebury dino
 
 TEST(Hull, MiddleburyDinoMatchesItsPublishedBoundingBox) {

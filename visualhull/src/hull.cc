@@ -1380,6 +1380,10 @@ bool HullOptions::Check(std::string* why) const {
     }
   }
   if (min_views < 1) return fail("min_views must be >= 1, got " + std::to_string(min_views));
+  if (fill_holes_area < 0 || fill_holes_area > 100000) {
+    return fail("fill_holes_area must be in [0, 100000] pixels, got " +
+                std::to_string(fill_holes_area));
+  }
   if (block_levels < 0 || block_levels > 10) {
     return fail("block_levels must be in [0, 10], got " + std::to_string(block_levels));
   }
@@ -1421,7 +1425,19 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
   result.num_threads = num_threads;
 
   Clock::time_point step_start = Clock::now();
-  const std::vector<View> views = PrepareViews(cameras, masks, num_threads);
+  std::vector<Mask> filled;  // outlives `views`, which point into it
+  if (options.fill_holes_area > 0) {
+    filled.reserve(masks.size());
+    for (const Mask& mask : masks) {
+      const bool consistent =
+          mask.width > 0 && mask.height > 0 &&
+          mask.pixels.size() == static_cast<size_t>(mask.width) * mask.height;
+      // An inconsistent mask is left for PrepareViews to report by view.
+      filled.push_back(consistent ? FillSmallHoles(mask, options.fill_holes_area) : mask);
+    }
+  }
+  const std::vector<View> views =
+      PrepareViews(cameras, options.fill_holes_area > 0 ? filled : masks, num_threads);
   if (options.outside == OutsidePolicy::kOccupied &&
       options.min_views > static_cast<int>(views.size())) {
     throw std::invalid_argument("hull options: min_views is " + std::to_string(options.min_views) +

@@ -38,6 +38,15 @@ bool ParseOutsidePolicy(const std::string& name, OutsidePolicy* policy);
 /// Options of CarveVisualHull. Lengths in world units (those of the camera
 /// translations; metres for poseinit's subjects).
 struct HullOptions {
+  /// Holes of at most this many pixels in a silhouette (background
+  /// components that do not touch the image border) are filled before
+  /// carving (FillSmallHoles; 0: none), in [0, 100000]: each one would cut
+  /// a tunnel through the hull, and the tunnels become loops of the
+  /// skeleton. 64 (8 x 8) fills segmentation noise (pepper, specular spots;
+  /// the strong noise of `evaluate`, discs of 29 pixels) and keeps the gaps
+  /// a subject really has between its limbs, which at 640 x 480 are
+  /// rarely that small and then close in the other views' carving anyway.
+  int fill_holes_area = 64;
   /// Voxels along the longest side of the working volume (used when
   /// voxel_size is 0), in [4, 2048].
   int resolution = 128;

@@ -62,6 +62,16 @@ struct MaskReadOptions {
 /// missing or is not an image, and when the options fail Check().
 Mask ReadMask(const std::string& path, const MaskReadOptions& options = {});
 
+/// `mask` with its small holes filled: every 4-connected component of
+/// background pixels that does not touch the image border and has at most
+/// `max_area` pixels becomes foreground. Segmentation drops such pixels
+/// inside a subject (pepper noise, a specular spot); carved as they are,
+/// each one cuts a tunnel through the hull. Holes a subject really has (the
+/// gap between an arm and the body, between the legs) are larger and stay.
+/// max_area <= 0 returns the mask as it is. Throws std::invalid_argument
+/// for an inconsistent mask (pixels.size() != width * height).
+Mask FillSmallHoles(const Mask& mask, int max_area);
+
 /// Writes the mask as an 8-bit greyscale PNG (0 and 255). Throws
 /// std::invalid_argument naming the path when the mask is empty or
 /// inconsistent (pixels.size() != width * height) or the file cannot be
