@@ -495,7 +495,52 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
         estimate.found = true;
       }
     }
-    if (estimate.found) {
+    // Across the hips, where silhouette noise took the toes: unless the
+    // feet agree (two feet on the ground agreeing to 0.9, or one), a legs'
+    // facing more than 45 degrees from the perpendicular to the hips
+    // (signed by the legs and the hands, FacingAcrossHips) gives way to it.
+    // Measured (200 subjects, 8 views, cached skeletons): strong noise,
+    // side-correct 64.0 -> 69.5% (held out, seeds 1001-1200: 57.0 ->
+    // 64.0%); clean silhouettes unchanged (seeds 1-600 and 1001-1400).
+    // Without the feet's veto it gained twice as much under noise, but a
+    // walking stride turns the hips' line (one thigh ahead, one behind):
+    // Cesium Man at 1.0 s came out facing 55 degrees off and its hands
+    // swapped. The line between the shoulders was worse still (90 degrees
+    // off in some clean frames).
+    bool across_hips = false;
+    {
+      const PartLabel* crotch = find("crotch");
+      const PartLabel* left_foot = find("left_foot");
+      const PartLabel* right_foot = find("right_foot");
+      const PartLabel* torso = find("torso");
+      if (crotch && crotch->found && left_foot && left_foot->found && right_foot &&
+          right_foot->found) {
+        std::vector<int> hands;
+        for (const char* name : {"left_hand", "right_hand"}) {
+          const PartLabel* hand = find(name);
+          if (hand && hand->found && torso && torso->found) {
+            hands.push_back(data.IndexOf(hand->data_vertex));
+          }
+        }
+        const Eigen::Vector3d across = FacingAcrossHips(
+            result->tree, data.IndexOf(crotch->data_vertex),
+            data.IndexOf(left_foot->data_vertex), data.IndexOf(right_foot->data_vertex),
+            torso && torso->found ? data.IndexOf(torso->data_vertex) : 0, hands, subject.up,
+            subject.height, estimate.found ? estimate.facing : Eigen::Vector3d::Zero());
+        const double kKeep = std::cos(45.0 * 3.14159265358979323846 / 180.0);
+        const bool legs_agree = estimate.found && estimate.agreement >= 0.9;
+        if (across.norm() > 0 && !legs_agree &&
+            !(estimate.found && estimate.facing.dot(across) > kKeep)) {
+          estimate.facing = across;
+          across_hips = true;
+        }
+      }
+    }
+    if (across_hips) {
+      subject.facing = estimate.facing;
+      subject.facing_source = "hips";
+      confidence.facing_agreement = estimate.found ? estimate.agreement : 0.0;
+    } else if (estimate.found) {
       subject.facing = estimate.facing;
       subject.facing_source = "legs";
       confidence.facing_agreement = estimate.agreement;

@@ -293,6 +293,35 @@ Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
   return best - best.dot(u) * u;
 }
 
+Eigen::Vector3d FacingAcrossHips(const SkeletonTree& tree, int crotch, int foot_a, int foot_b,
+                                 int torso, const std::vector<int>& hands,
+                                 const Eigen::Vector3d& up, double height,
+                                 const Eigen::Vector3d& hint) {
+  // Fractions of the height.
+  constexpr double kStart = 0.04;
+  constexpr double kEnd = 0.16;
+  constexpr double kMinApart = 0.05;
+  constexpr double kHandWeight = 3.0;
+  const Eigen::Vector3d u = up.normalized();
+  const auto horizontal = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(u) * u); };
+  const Eigen::Vector3d across =
+      horizontal(PointsAlongPath(tree, crotch, foot_a, kStart * height, kEnd * height) -
+                 PointsAlongPath(tree, crotch, foot_b, kStart * height, kEnd * height));
+  if (!(height > 0) || across.norm() < kMinApart * height) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d forward = u.cross(across).normalized();
+  double vote = forward.dot(hint);
+  for (const int hand : hands) {
+    if (hand < 0) continue;
+    const Eigen::Vector3d shoulder =
+        PointsAlongPath(tree, torso, hand, kStart * height, kEnd * height);
+    if (!tree.tree.Vertex(hand).position) continue;
+    const Eigen::Vector3d reach = ToEigen(*tree.tree.Vertex(hand).position) - shoulder;
+    vote += kHandWeight * forward.dot(horizontal(reach)) / height;
+  }
+  if (vote == 0) return Eigen::Vector3d::Zero();
+  return vote > 0 ? forward : Eigen::Vector3d(-forward);
+}
+
 SideDecision DecideSides(const Eigen::Vector3d& first, const Eigen::Vector3d& second,
                          const Eigen::Vector3d& left, double scale) {
   SideDecision decision;

@@ -434,6 +434,49 @@ TEST(SubjectTest, PointsAlongPathFollowTheSkeleton) {
   EXPECT_THROW(PointsAlongPath(tree, 0, 4, 0.1, 0.2), std::invalid_argument);
 }
 
+TEST(SubjectTest, FacingAcrossHipsIsSignedByTheLegsAndTheHands) {
+  // Torso junction 0 above crotch junction 1; the legs leave the crotch
+  // along +X and -X (the hips 0.14 apart at 0.04 to 0.16 along), the hands
+  // reach ahead (+Z) of their shoulders. Height 1.
+  SkeletonTree tree;
+  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 1, 0});
+  tree.tree.AddVertex(1, "junction", std::array<double, 3>{0, 0.5, 0});
+  tree.tree.AddVertex(2, "leaf", std::array<double, 3>{0.1, -0.4, 0});
+  tree.tree.AddVertex(3, "leaf", std::array<double, 3>{-0.1, -0.4, 0});
+  tree.tree.AddVertex(4, "leaf", std::array<double, 3>{0.3, 0.8, 0.3});
+  tree.tree.AddVertex(5, "leaf", std::array<double, 3>{-0.3, 0.8, 0.3});
+  tree.tree.AddEdge(0, 1, 0.5);
+  tree.tree.AddEdge(1, 2, 0.94);
+  tree.tree.AddEdge(1, 3, 0.94);
+  tree.tree.AddEdge(0, 4, 0.6);
+  tree.tree.AddEdge(0, 5, 0.6);
+  tree.polylines = {{{0, 1, 0}, {0, 0.5, 0}},
+                    {{0, 0.5, 0}, {0.1, 0.4, 0}, {0.1, -0.4, 0}},
+                    {{0, 0.5, 0}, {-0.1, 0.4, 0}, {-0.1, -0.4, 0}},
+                    {{0, 1, 0}, {0.2, 1, 0}, {0.3, 0.8, 0.3}},
+                    {{0, 1, 0}, {-0.2, 1, 0}, {-0.3, 0.8, 0.3}}};
+  const Eigen::Vector3d up(0, 1, 0);
+  const Eigen::Vector3d none = Eigen::Vector3d::Zero();
+  // The hands alone: ahead is +Z.
+  EXPECT_TRUE(FacingAcrossHips(tree, 1, 2, 3, 0, {4, 5}, up, 1.0, none)
+                  .isApprox(Eigen::Vector3d(0, 0, 1)));
+  // The feet's order does not matter.
+  EXPECT_TRUE(FacingAcrossHips(tree, 1, 3, 2, 0, {4, 5}, up, 1.0, none)
+                  .isApprox(Eigen::Vector3d(0, 0, 1)));
+  // Legs that say -Z count 1; the hands, 3 x 0.3 each, outvote them.
+  EXPECT_TRUE(FacingAcrossHips(tree, 1, 2, 3, 0, {4, 5}, up, 1.0, Eigen::Vector3d(0, 0, -1))
+                  .isApprox(Eigen::Vector3d(0, 0, 1)));
+  // Without hands the legs decide, and the result is across the hips, not
+  // along the legs' hint; skipped hands (-1) do not count.
+  EXPECT_TRUE(FacingAcrossHips(tree, 1, 2, 3, 0, {-1}, up, 1.0, Eigen::Vector3d(0.6, 0, -0.8))
+                  .isApprox(Eigen::Vector3d(0, 0, -1)));
+  // No vote, or hips closer than 0.05 x height (a height of 10): nothing.
+  EXPECT_EQ(FacingAcrossHips(tree, 1, 2, 3, 0, {}, up, 1.0, none), none);
+  EXPECT_EQ(FacingAcrossHips(tree, 1, 2, 3, 0, {4, 5}, up, 10.0, none), none);
+  EXPECT_THROW(FacingAcrossHips(tree, 1, 2, 9, 0, {4, 5}, up, 1.0, none), std::invalid_argument);
+  EXPECT_THROW(FacingAcrossHips(tree, 1, 2, 3, 0, {7}, up, 1.0, none), std::invalid_argument);
+}
+
 TEST(SubjectTest, LeavesNearCuts) {
   // A loop cut at (0, 1.5, 0) left leaves at 0.02 and 0.03 from it; another
   // leaf is 0.2 away, and the junction (not a leaf) sits on the cut.

@@ -98,6 +98,27 @@ std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_dista
 Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
                          const Eigen::Vector3d& up, double height);
 
+/// The facing across the hips: the horizontal direction perpendicular to
+/// the line between the hips (where the two legs leave the body:
+/// PointsAlongPath from tree vertex index `crotch` to each of the two foot
+/// indices, 0.04 to 0.16 x height), on the side that the vote picks: the
+/// legs' facing `hint` (unit, or zero for none) counts its component along
+/// the direction, and each hand (indices, with `torso` the torso's index;
+/// -1 entries skipped) three times its horizontal reach ahead of its
+/// shoulder (PointsAlongPath from the torso, 0.04 to 0.16 x height), in
+/// heights: hands are held in front of the body far more often than behind
+/// it (85% of generated hands, median 0.145 x height ahead). Zero when the
+/// hips are less than 0.05 x height apart or the vote is 0. Where the
+/// limbs leave the body survives silhouette noise that takes the toes, and
+/// with them the feet's facing (EstimateFacingFromFeet); a walking stride
+/// turns the line, so the pipeline asks it only when the feet disagree.
+/// Throws
+/// std::invalid_argument for an index out of range.
+Eigen::Vector3d FacingAcrossHips(const SkeletonTree& tree, int crotch, int foot_a, int foot_b,
+                                 int torso, const std::vector<int>& hands,
+                                 const Eigen::Vector3d& up, double height,
+                                 const Eigen::Vector3d& hint);
+
 /// Which of two points is the subject's left one.
 struct SideDecision {
   /// True when `second` lies further to the subject's left than `first`
