@@ -1427,14 +1427,19 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
   Clock::time_point step_start = Clock::now();
   std::vector<Mask> filled;  // outlives `views`, which point into it
   if (options.fill_holes_area > 0) {
-    filled.reserve(masks.size());
-    for (const Mask& mask : masks) {
-      const bool consistent =
-          mask.width > 0 && mask.height > 0 &&
-          mask.pixels.size() == static_cast<size_t>(mask.width) * mask.height;
-      // An inconsistent mask is left for PrepareViews to report by view.
-      filled.push_back(consistent ? FillSmallHoles(mask, options.fill_holes_area) : mask);
-    }
+    filled.resize(masks.size());
+    ParallelFor(static_cast<int64_t>(masks.size()), num_threads, 1,
+                [&](int64_t begin, int64_t end, int) {
+                  for (int64_t i = begin; i < end; ++i) {
+                    const Mask& mask = masks[i];
+                    const bool consistent =
+                        mask.width > 0 && mask.height > 0 &&
+                        mask.pixels.size() == static_cast<size_t>(mask.width) * mask.height;
+                    // An inconsistent mask is left for PrepareViews to report
+                    // by view.
+                    filled[i] = consistent ? FillSmallHoles(mask, options.fill_holes_area) : mask;
+                  }
+                });
   }
   const std::vector<View> views =
       PrepareViews(cameras, options.fill_holes_area > 0 ? filled : masks, num_threads);

@@ -3,7 +3,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <stdexcept>
+#include <vector>
 #include <string>
 
 namespace poseinit {
@@ -17,9 +20,32 @@ Mask FillSmallHoles(const Mask& mask, int max_area) {
                                 std::to_string(mask.height));
   }
   if (max_area <= 0 || mask.pixels.empty()) return mask;
-  cv::Mat background(mask.height, mask.width, CV_8U);
-  for (size_t i = 0; i < mask.pixels.size(); ++i) {
-    background.data[i] = mask.pixels[i] ? 0 : 255;
+  // Only the foreground's bounding box, one pixel wider where the image
+  // allows, can hold an enclosed hole: a background component touching the
+  // crop's edge reaches the all-background margin or the image border.
+  int x0 = mask.width, y0 = mask.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < mask.height; ++y) {
+    const uint8_t* row = &mask.pixels[static_cast<size_t>(y) * mask.width];
+    for (int x = 0; x < mask.width; ++x) {
+      if (!row[x]) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  if (x1 < 0) return mask;  // no foreground
+  x0 = std::max(0, x0 - 1);
+  y0 = std::max(0, y0 - 1);
+  x1 = std::min(mask.width - 1, x1 + 1);
+  y1 = std::min(mask.height - 1, y1 + 1);
+  const int width = x1 - x0 + 1;
+  const int height = y1 - y0 + 1;
+  cv::Mat background(height, width, CV_8U);
+  for (int y = 0; y < height; ++y) {
+    const uint8_t* row = &mask.pixels[static_cast<size_t>(y + y0) * mask.width + x0];
+    uint8_t* out = background.ptr<uint8_t>(y);
+    for (int x = 0; x < width; ++x) out[x] = row[x] ? 0 : 255;
   }
   cv::Mat labels;
   cv::Mat stats;
@@ -27,19 +53,24 @@ Mask FillSmallHoles(const Mask& mask, int max_area) {
   const int count = cv::connectedComponentsWithStats(background, labels, stats, centroids, 4,
                                                      CV_32S);
   std::vector<bool> fill(count, false);
+  bool any = false;
   for (int c = 1; c < count; ++c) {
     const int left = stats.at<int>(c, cv::CC_STAT_LEFT);
     const int top = stats.at<int>(c, cv::CC_STAT_TOP);
-    const int width = stats.at<int>(c, cv::CC_STAT_WIDTH);
-    const int height = stats.at<int>(c, cv::CC_STAT_HEIGHT);
-    const bool touches_border =
-        left == 0 || top == 0 || left + width == mask.width || top + height == mask.height;
-    fill[c] = !touches_border && stats.at<int>(c, cv::CC_STAT_AREA) <= max_area;
+    const bool touches_edge = left == 0 || top == 0 ||
+                              left + stats.at<int>(c, cv::CC_STAT_WIDTH) == width ||
+                              top + stats.at<int>(c, cv::CC_STAT_HEIGHT) == height;
+    fill[c] = !touches_edge && stats.at<int>(c, cv::CC_STAT_AREA) <= max_area;
+    any = any || fill[c];
   }
   Mask filled = mask;
-  const int* label = labels.ptr<int>(0);
-  for (size_t i = 0; i < filled.pixels.size(); ++i) {
-    if (fill[label[i]]) filled.pixels[i] = 255;
+  if (!any) return filled;
+  for (int y = 0; y < height; ++y) {
+    const int* label = labels.ptr<int>(y);
+    uint8_t* row = &filled.pixels[static_cast<size_t>(y + y0) * mask.width + x0];
+    for (int x = 0; x < width; ++x) {
+      if (fill[label[x]]) row[x] = 255;
+    }
   }
   return filled;
 }
