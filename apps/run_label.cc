@@ -136,6 +136,16 @@ void PrintResult(std::ostream& out, const LabelResult& result, const std::string
   out << ", total " << total << "\n  wrote " << dir << "/labels.json\n";
 }
 
+// One warning line on stderr for a poor fit (LabelConfidence::poor_fit).
+void WarnIfPoorFit(const LabelResult& result) {
+  if (!result.confidence.poor_fit) return;
+  std::cerr << std::fixed << std::setprecision(0) << "warning: " << result.source
+            << ": poor fit: the body model's cost is " << 100 * result.confidence.relative_cost
+            << "% of its weight (above " << 100 * kPoorFitRelativeCost
+            << "%): the shape may not be a body the model can match (limbs missing, merged "
+               "or stubs); the labels are unreliable\n";
+}
+
 // The frames of a sequence: sub-folders of `dir` whose names match `glob`.
 std::vector<std::string> FindFrames(const std::string& dir, const std::string& glob) {
   std::error_code error;
@@ -167,6 +177,7 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
   options.num_threads = 1;  // parallel over frames, not inside them
   std::vector<std::string> errors(frames.size());
   std::vector<double> total_ms(frames.size(), 0.0);
+  std::vector<char> poor_fit(frames.size(), 0);  // char, not bool: written by several threads
   std::atomic<int> next{0};
   std::atomic<int> done{0};
   std::atomic<int> failed{0};
@@ -191,6 +202,7 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
           const LabelResult result =
               LabelSilhouetteFolder(dir + "/" + frames[i], out_dir + "/" + frames[i], options, overlays);
           for (const auto& [stage, ms] : result.timings_ms) total_ms[i] += ms;
+          poor_fit[i] = result.confidence.poor_fit;
         } catch (const std::exception& error) {
           errors[i] = error.what();
           ++failed;
@@ -217,6 +229,7 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
     if (errors[i].empty()) {
       frame["labels"] = out_dir + "/" + frames[i] + "/labels.json";
       frame["total_ms"] = total_ms[i];
+      frame["poor_fit"] = static_cast<bool>(poor_fit[i]);
     } else {
       frame["error"] = errors[i];
     }
@@ -232,6 +245,11 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
             << num_workers << " workers\n";
   for (size_t i = 0; i < frames.size(); ++i) {
     if (!errors[i].empty()) std::cout << "  failed: " << errors[i] << "\n";
+  }
+  const long poor = std::count(poor_fit.begin(), poor_fit.end(), 1);
+  if (poor > 0) {
+    std::cerr << "warning: " << poor << " frame(s) with a poor fit (their labels are "
+              << "unreliable; \"poor_fit\" in summary.json)\n";
   }
   std::cout << "wrote " << out_dir << "/summary.json\n";
   return failed > 0 ? 1 : 0;
@@ -267,6 +285,7 @@ int RunLabel(int argc, char** argv) {
   }
   const LabelResult result = LabelSilhouetteFolder(path, out_dir, options, !common.no_overlays);
   PrintResult(std::cout, result, out_dir);
+  WarnIfPoorFit(result);
   return 0;
 }
 
@@ -326,6 +345,7 @@ int RunLabelMesh(int argc, char** argv) {
   if (via_silhouettes) result.timings_ms.insert(result.timings_ms.begin() + 1, {"render", render_ms});
   WriteLabelOutputs(out_dir, &result, ViewsOf(set), !common.no_overlays);
   PrintResult(std::cout, result, out_dir);
+  WarnIfPoorFit(result);
   return 0;
 }
 

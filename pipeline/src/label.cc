@@ -612,6 +612,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   confidence.pattern_weight = TotalDeletionCost(pattern, options.cost);
   confidence.relative_cost =
       confidence.pattern_weight > 0 ? confidence.cost / confidence.pattern_weight : 0.0;
+  confidence.poor_fit = confidence.relative_cost > kPoorFitRelativeCost;
   std::map<std::string, std::vector<int>> groups;  // type -> pattern vertex ids
   for (const PartLabel& label : result->labels) {
     const std::string type = PartType(label.name);

@@ -85,6 +85,7 @@ std::string LabelsJson(const LabelResult& result, int indent) {
       {"cost", c.cost},
       {"pattern_weight", c.pattern_weight},
       {"relative_cost", c.relative_cost},
+      {"poor_fit", c.poor_fit},
       {"margin", Number(c.margin)},
       {"relative_margin", Number(c.relative_margin)},
       {"runner_up", {{"changed", c.runner_up_part}, {"data_vertices", runner_up}}},
@@ -338,6 +339,10 @@ std::string InspectLabelsJson(const std::string& text, const std::string& source
           << std::setprecision(1) << 100 * c["relative_margin"].get<double>()
           << "%) to the best labelling that moves the "
           << c["runner_up"].value("changed", std::string("?")) << "\n";
+    }
+    if (c.value("poor_fit", false)) {
+      out << "poor fit: the body model's cost is above " << std::setprecision(0)
+          << 100 * kPoorFitRelativeCost << "% of its weight; the labels are unreliable\n";
     }
     const Json& sides = c["sides"];
     out << std::setprecision(3) << "sides: hands "

@@ -96,6 +96,8 @@ void ExpectConsistent(const LabelResult& result) {
   EXPECT_GE(result.confidence.margin, 0.0);
   EXPECT_NEAR(result.confidence.relative_cost,
               result.confidence.cost / result.confidence.pattern_weight, 1e-12);
+  EXPECT_EQ(result.confidence.poor_fit,
+            result.confidence.relative_cost > kPoorFitRelativeCost);
 }
 
 class NamedPoseTest : public ::testing::TestWithParam<std::string> {};
@@ -176,6 +178,11 @@ TEST(LabelTest, GivenHeightIsUsedAsIs) {
   const LabelResult result = LabelMesh(human.mesh, "standing", options);
   EXPECT_DOUBLE_EQ(result.subject.height, 1.75);
   EXPECT_FALSE(result.subject.height_estimated);
+  // A good fit: no warning in labels.json or from inspect.
+  EXPECT_FALSE(result.confidence.poor_fit);
+  const std::string json = LabelsJson(result);
+  EXPECT_NE(json.find("\"poor_fit\": false"), std::string::npos);
+  EXPECT_EQ(InspectLabelsJson(json, "standing").find("poor fit"), std::string::npos);
   EXPECT_NEAR(result.pattern.TotalWeight(), BodyModel(1.75).TotalWeight(), 1e-12);
 }
 
@@ -609,14 +616,14 @@ namespace {
 class SharedMeshTest : public ::testing::TestWithParam<std::string> {};
 
 // Known failures, with what the pipeline does instead (README, "What it
-// does not handle yet"): these assert that nothing is labelled wrongly.
+// does not handle yet"): these assert that the result says it is poor.
 const std::map<std::string, std::string>& KnownFailures() {
   static const std::map<std::string, std::string> known = {
       {"greenman/greenman_joints.json",
-       "a cartoon blob 2.7 m wide with stubby limbs: the curve skeleton usually has "
-       "two end points and no junction, which is refused with one clear error; when "
-       "the flow does give a junction (1 run in 5), the labels are printed, not "
-       "checked"},
+       "a cartoon blob 2.7 m wide whose feet are corners of its body, not limbs: the "
+       "curve skeleton has the head and the two hands, which the body model takes for "
+       "the feet, at 53% of its weight, a poor fit that the result reports; when the "
+       "flow gives no junction, one clear error"},
   };
   return known;
 }
@@ -647,8 +654,14 @@ TEST_P(SharedMeshTest, LabelledCorrectlyWithSides) {
   if (known != KnownFailures().end()) {
     std::cout << "known failure, " << GetParam() << ": " << known->second << "\n"
               << Describe(score) << "\n";
+    // What it labels is wrong, and it says so.
+    EXPECT_TRUE(result.confidence.poor_fit) << result.confidence.relative_cost;
+    const std::string json = LabelsJson(result);
+    EXPECT_NE(json.find("\"poor_fit\": true"), std::string::npos);
+    EXPECT_NE(InspectLabelsJson(json, GetParam()).find("poor fit"), std::string::npos);
     return;
   }
+  EXPECT_FALSE(result.confidence.poor_fit) << result.confidence.relative_cost;
   const std::string facing = "; facing " + std::to_string(result.subject.facing.x()) + "," +
                              std::to_string(result.subject.facing.z()) + " agreement " +
                              std::to_string(result.confidence.facing_agreement);

@@ -84,6 +84,12 @@ struct PartLabel {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
 
+/// The relative cost above which a fit is poor (LabelConfidence::poor_fit):
+/// above every frame labelled right of 1000 generated subjects (at most
+/// 0.37), and Greenman's 0.53 (a blob whose feet are not limbs: its hands
+/// were taken for feet).
+constexpr double kPoorFitRelativeCost = 0.45;
+
 /// How sure the result is.
 struct LabelConfidence {
   /// The alignment cost, and the pattern's total deletion cost (sum of
@@ -92,6 +98,10 @@ struct LabelConfidence {
   double pattern_weight = 0.0;
   /// cost / pattern_weight: 0 is a perfect fit, 1 as bad as no fit.
   double relative_cost = 0.0;
+  /// relative_cost above kPoorFitRelativeCost: the body model fits so badly
+  /// that the labels are unreliable (a shape that is not a body in a pose
+  /// the model matches: limbs missing, merged or stubs).
+  bool poor_fit = false;
   /// The cost of the best alignment that labels the extremities (head,
   /// hands, feet) differently, minus `cost`: for each extremity type and
   /// each data vertex it was given, the best alignment in which no pattern
