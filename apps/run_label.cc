@@ -13,6 +13,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -139,11 +140,13 @@ void PrintResult(std::ostream& out, const LabelResult& result, const std::string
 // One warning line on stderr for a poor fit (LabelConfidence::poor_fit).
 void WarnIfPoorFit(const LabelResult& result) {
   if (!result.confidence.poor_fit) return;
-  std::cerr << std::fixed << std::setprecision(0) << "warning: " << result.source
-            << ": poor fit: the body model's cost is " << 100 * result.confidence.relative_cost
-            << "% of its weight (above " << 100 * kPoorFitRelativeCost
-            << "%): the shape may not be a body the model can match (limbs missing, merged "
-               "or stubs); the labels are unreliable\n";
+  std::ostringstream line;  // its own format, not std::cerr's
+  line << std::fixed << std::setprecision(1) << "warning: " << result.source
+       << ": poor fit: the body model's cost is " << 100 * result.confidence.relative_cost
+       << "% of its weight (above " << 100 * kPoorFitRelativeCost
+       << "%): the shape may not be a body the model can match (limbs missing, merged "
+          "or stubs); the labels are unreliable\n";
+  std::cerr << line.str();
 }
 
 // The frames of a sequence: sub-folders of `dir` whose names match `glob`.

@@ -229,8 +229,10 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     if (p.label == "crotch") crotch_id = p.id;
     if (p.label == "head") head_id = p.id;
   }
+  // `height`: the subject's height for the head's margin above the torso
+  // (the measured one while fitting, the winning fit's for its alignment).
   const auto under_prior = [&](Aligner& a, const WeightedTree& data,
-                               const AlignmentConstraints& extra,
+                               const AlignmentConstraints& extra, double height,
                                AlignmentConstraints* used) {
     AlignmentConstraints base = extra;
     if (!options.up_prior) {
@@ -261,7 +263,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       for (const TreeVertex& d : data.Vertices()) {
         if (d.id != torso.id) constraints.forbidden.push_back({torso_id, d.id});
         if (!d.position) continue;
-        if (head_id >= 0 && height_of(d) < height_of(torso) + 0.06 * subject.height) {
+        if (head_id >= 0 && height_of(d) < height_of(torso) + 0.06 * height) {
           constraints.forbidden.push_back({head_id, d.id});
         }
         if (crotch_id >= 0 && height_of(d) > height_of(torso)) {
@@ -320,10 +322,10 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // Candidate i's cost under `a`; `off` tells whether the hands' staying
   // off the spurs won.
   const auto candidate_cost = [&](Aligner& a, const WeightedTree& data, size_t i, bool& off) {
-    const double plain = under_prior(a, data, off_cuts[i], nullptr);
+    const double plain = under_prior(a, data, off_cuts[i], measured_height, nullptr);
     off = false;
     if (!has_spurs[i]) return plain;
-    const double kept_off = under_prior(a, data, off_spurs[i], nullptr);
+    const double kept_off = under_prior(a, data, off_spurs[i], measured_height, nullptr);
     off = kept_off <= plain + spur_price;
     return std::min(plain + spur_price, kept_off);
   };
@@ -380,7 +382,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const WeightedTree& data = candidates[fit.candidate].tree;
     *rules = fit.hands_off_spurs ? off_spurs[fit.candidate] : off_cuts[fit.candidate];
     AlignmentConstraints prior_constraints;
-    under_prior(aligner, data, *rules, &prior_constraints);
+    under_prior(aligner, data, *rules, fit.height, &prior_constraints);
     Alignment alignment = aligner.Align(data, prior_constraints, source + " data tree");
     if (!std::isfinite(alignment.distance)) {
       // The prior forbids everything (no data vertex in the upper half,
@@ -497,8 +499,9 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     // Across the hips, where silhouette noise took the toes: unless the
     // feet agree (two feet on the ground agreeing to 0.9, or one), a legs'
-    // facing more than 45 degrees from the perpendicular to the hips
-    // (signed by the legs and the hands, FacingAcrossHips) gives way to it.
+    // facing more than 45 degrees from the perpendicular to the hips, on
+    // the side that the legs and the hands vote for (FacingAcrossHips),
+    // gives way to it: the hands' vote can reverse the legs.
     // Measured (200 subjects, 8 views, cached skeletons): strong noise,
     // side-correct 64.0 -> 69.5% (held out, seeds 1001-1200: 57.0 ->
     // 64.0%); clean silhouettes unchanged (seeds 1-600 and 1001-1400).
@@ -631,7 +634,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       AlignmentConstraints constraints;
       group.forbidden.insert(group.forbidden.end(), candidate_rules.forbidden.begin(),
                              candidate_rules.forbidden.end());
-      const double cost = under_prior(aligner, data, group, &constraints);
+      const double cost = under_prior(aligner, data, group, subject.height, &constraints);
       if (cost < best_alternative) {
         best_alternative = cost;
         best_constraints = constraints;

@@ -106,21 +106,35 @@ FacingEstimate EstimateFacingFromFeet(
   constexpr double kAbove = 0.15;
   constexpr double kGround = 0.05;
   constexpr double kReach = 0.15;
+  constexpr double kSpur = 0.1;
   std::vector<Eigen::Vector3d> ankles;
   std::vector<std::vector<Eigen::Vector3d>> chains;  // from the leaf
   std::vector<double> leaf_heights;
   for (const int foot : foot_vertices) {
     if (foot < 0 || foot >= tree.tree.NumVertices() || !tree.tree.Vertex(foot).position) continue;
+    // The foot's edge: its only one, or, for a foot on a junction whose
+    // other edges are spurs (a toe or heel branch that the alignment cut),
+    // its longest.
     int edge_index = -1;
     int degree = 0;
+    double longest = -1.0;
+    double second = -1.0;
     for (int e = 0; e < tree.tree.NumEdges(); ++e) {
       const TreeEdge& edge = tree.tree.Edge(e);
-      if (edge.u == foot || edge.v == foot) {
-        ++degree;
+      if (edge.u != foot && edge.v != foot) continue;
+      ++degree;
+      if (edge.weight > longest) {
+        second = longest;
+        longest = edge.weight;
         edge_index = e;
+      } else {
+        second = std::max(second, edge.weight);
       }
     }
-    if (degree != 1 || edge_index >= static_cast<int>(tree.polylines.size())) continue;
+    if (degree == 0 || (degree > 1 && second > kSpur * height) ||
+        edge_index >= static_cast<int>(tree.polylines.size())) {
+      continue;
+    }
     std::vector<Eigen::Vector3d> polyline = tree.polylines[edge_index];
     if (polyline.empty()) continue;
     if (tree.tree.Edge(edge_index).v == foot) std::reverse(polyline.begin(), polyline.end());

@@ -329,8 +329,31 @@ TEST(SubjectTest, FacingFromTheSoles) {
   ASSERT_TRUE(facing.found);
   EXPECT_NEAR(facing.facing.z(), 1.0, 1e-12);
   EXPECT_NEAR(facing.agreement, 1.0, 1e-12);
-  // Non-leaves and out-of-range ids are skipped.
+  // Junctions with long branches and out-of-range ids are skipped.
   EXPECT_FALSE(EstimateFacingFromFeet(feet.tree, {0, 7}, feet.mesh, {0, 1, 0}, 2.0).found);
+}
+
+TEST(SubjectTest, FootOnAJunctionWithToeSpursFollowsItsLeg) {
+  // The alignment placed the first foot on a junction at its ankle, cutting
+  // a toe spur (0.05 long, under 0.1 x height) off it: the foot still
+  // counts, along its leg, the junction's longest edge. A spur as long as
+  // 0.25 (over 0.1 x height) makes it a junction of limbs: skipped.
+  for (const double spur : {0.05, 0.25}) {
+    TwoFeet feet(0.3, -0.05);  // the second foot swings, only the first counts
+    feet.tree.tree.AddVertex(4, "leaf", std::array<double, 3>{0.1, 0.02, spur});
+    feet.tree.tree.AddEdge(1, 4, spur);
+    feet.tree.polylines.push_back({{0.1, 0.02, 0}, {0.1, 0.02, spur}});
+    const FacingEstimate facing =
+        EstimateFacingFromFeet(feet.tree, {1, 2}, feet.mesh, {0, 1, 0}, 2.0);
+    if (spur < 0.1 * 2.0) {
+      ASSERT_TRUE(facing.found);
+      EXPECT_NEAR(facing.facing.z(), 1.0, 1e-12);
+    } else {
+      // Only the swinging foot is left, pointing back (-Z).
+      EXPECT_FALSE(facing.found && facing.facing.z() > 0) << facing.facing.transpose();
+      EXPECT_FALSE(EstimateFacingFromFeet(feet.tree, {1}, feet.mesh, {0, 1, 0}, 2.0).found);
+    }
+  }
 }
 
 TEST(SubjectTest, FeetPointingOppositeWaysGiveNothing) {

@@ -87,7 +87,9 @@ struct PartLabel {
 /// The relative cost above which a fit is poor (LabelConfidence::poor_fit):
 /// above every frame labelled right of 1000 generated subjects (at most
 /// 0.37), and Greenman's 0.53 (a blob whose feet are not limbs: its hands
-/// were taken for feet).
+/// were taken for feet). The short-legged model weighs less than the body
+/// model (2.10 against 2.45 x height), so the same cost is a larger part
+/// of it; it is only used where it fits better than the body model.
 constexpr double kPoorFitRelativeCost = 0.45;
 
 /// How sure the result is.
@@ -133,8 +135,9 @@ struct SubjectInfo {
   /// "option", "camera file" or "default".
   std::string up_source;
   Eigen::Vector3d facing = Eigen::Vector3d::UnitZ();
-  /// "option", "legs" (the feet on the ground and the knees' bend) or
-  /// "default" (the legs gave nothing).
+  /// "option", "legs" (the feet on the ground and the knees' bend), "hips"
+  /// (across the hips, when the feet disagreed with it; FacingAcrossHips)
+  /// or "default" (the legs gave nothing).
   std::string facing_source;
   /// up x facing.
   Eigen::Vector3d left = Eigen::Vector3d::UnitX();

@@ -48,8 +48,10 @@ struct FacingEstimate {
 /// toes: the horizontal vector from the leg to the foot's centroid, summed
 /// over the feet on the ground (leaf within 0.05 x height of the lowest foot
 /// leaf; a foot swinging behind points anywhere), normalised. This does not
-/// depend on where the skeleton's foot branch ends (toe or heel). Ids that
-/// are not leaves are skipped.
+/// depend on where the skeleton's foot branch ends (toe or heel). A foot on
+/// a junction whose other edges are all shorter than 0.1 x height (toe or
+/// heel spurs that the alignment cut) follows its longest edge, its chain
+/// from the junction; other junctions are skipped.
 FacingEstimate EstimateFacingFromFeet(
     const SkeletonTree& tree, const std::vector<int>& foot_vertices,
     const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& mesh_vertices,
