@@ -539,14 +539,10 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
         }
       }
     }
-    if (across_hips) {
+    if (across_hips || estimate.found) {
       subject.facing = estimate.facing;
-      subject.facing_source = "hips";
-      confidence.facing_agreement = estimate.found ? estimate.agreement : 0.0;
-    } else if (estimate.found) {
-      subject.facing = estimate.facing;
-      subject.facing_source = "legs";
-      confidence.facing_agreement = estimate.agreement;
+      subject.facing_source = across_hips ? "hips" : "legs";
+      confidence.facing_agreement = estimate.agreement;  // 0 when the feet gave nothing
     } else {
       subject.facing = Horizontal(Eigen::Vector3d::UnitZ(), subject.up);
       subject.facing_source = "default";

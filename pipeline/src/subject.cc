@@ -26,6 +26,11 @@ Eigen::Vector3d ToEigen(const std::array<double, 3>& p) { return {p[0], p[1], p[
 
 namespace {
 
+// The part of `v` across unit vector `u` (horizontal, for u = up).
+Eigen::Vector3d Across(const Eigen::Vector3d& v, const Eigen::Vector3d& u) {
+  return v - v.dot(u) * u;
+}
+
 // The point `length` along `polyline` from its first point (the last point
 // when the polyline is shorter).
 Eigen::Vector3d PointAlong(const std::vector<Eigen::Vector3d>& polyline, double length) {
@@ -93,7 +98,6 @@ FacingEstimate EstimateFacingFromFeet(
   const Eigen::VectorXd along = mesh_vertices * u;
   const double floor = along.minCoeff();
   const auto height_of = [&](const Eigen::Vector3d& p) { return p.dot(u) - floor; };
-  const auto horizontal = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(u) * u); };
 
   // The ankle of each foot: the first point of its chain, from the leaf,
   // at least kAnkle above the floor.
@@ -163,11 +167,11 @@ FacingEstimate EstimateFacingFromFeet(
     for (Eigen::Index i = 0; i < mesh_vertices.rows(); ++i) {
       const Eigen::Vector3d p = mesh_vertices.row(i).transpose();
       if (height_of(p) > height_of(ankles[f]) + kAbove * height) continue;
-      const double distance = horizontal(p - ankles[f]).norm();
+      const double distance = Across(p - ankles[f], u).norm();
       if (distance > kReach * height) continue;
       bool nearest = true;
       for (size_t g = 0; g < ankles.size() && nearest; ++g) {
-        nearest = g == f || horizontal(p - ankles[g]).norm() >= distance;
+        nearest = g == f || Across(p - ankles[g], u).norm() >= distance;
       }
       if (!nearest) continue;
       own.push_back(p);
@@ -204,12 +208,12 @@ FacingEstimate EstimateFacingFromFeet(
     for (const Eigen::Vector3d& p : own) {
       const double above = height_of(p) - low;
       if (std::abs(above - kLeg * height) > kSlice * height) continue;
-      if (horizontal(p - origin).norm() > kLegRadius * height) continue;
+      if (Across(p - origin, u).norm() > kLegRadius * height) continue;
       section += p;
       ++section_count;
     }
     if (section_count > 0) origin = section / section_count;
-    const Eigen::Vector3d direction = horizontal(centroid / count - origin);
+    const Eigen::Vector3d direction = Across(centroid / count - origin, u);
     sum += direction;
     total_length += direction.norm();
   }
@@ -304,7 +308,7 @@ Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
     if (off.norm() > best.norm()) best = off;
   }
   const Eigen::Vector3d u = up.normalized();
-  return best - best.dot(u) * u;
+  return Across(best, u);
 }
 
 Eigen::Vector3d FacingAcrossHips(const SkeletonTree& tree, int crotch, int foot_a, int foot_b,
@@ -317,10 +321,10 @@ Eigen::Vector3d FacingAcrossHips(const SkeletonTree& tree, int crotch, int foot_
   constexpr double kMinApart = 0.05;
   constexpr double kHandWeight = 3.0;
   const Eigen::Vector3d u = up.normalized();
-  const auto horizontal = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(u) * u); };
   const Eigen::Vector3d across =
-      horizontal(PointsAlongPath(tree, crotch, foot_a, kStart * height, kEnd * height) -
-                 PointsAlongPath(tree, crotch, foot_b, kStart * height, kEnd * height));
+      Across(PointsAlongPath(tree, crotch, foot_a, kStart * height, kEnd * height) -
+                 PointsAlongPath(tree, crotch, foot_b, kStart * height, kEnd * height),
+             u);
   if (!(height > 0) || across.norm() < kMinApart * height) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d forward = u.cross(across).normalized();
   double vote = forward.dot(hint);
@@ -330,7 +334,7 @@ Eigen::Vector3d FacingAcrossHips(const SkeletonTree& tree, int crotch, int foot_
         PointsAlongPath(tree, torso, hand, kStart * height, kEnd * height);
     if (!tree.tree.Vertex(hand).position) continue;
     const Eigen::Vector3d reach = ToEigen(*tree.tree.Vertex(hand).position) - shoulder;
-    vote += kHandWeight * forward.dot(horizontal(reach)) / height;
+    vote += kHandWeight * forward.dot(Across(reach, u)) / height;
   }
   if (vote == 0) return Eigen::Vector3d::Zero();
   return vote > 0 ? forward : Eigen::Vector3d(-forward);
