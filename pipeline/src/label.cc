@@ -475,27 +475,29 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     FacingEstimate estimate =
         EstimateFacingFromFeet(result->tree, feet, mesh.vertices, subject.up, subject.height);
-    // And the knees, which bend forward: their offsets (0.02 to 0.1 x
-    // height for a bent leg) added to the feet's direction counted at 0.04
-    // x height per foot (about what a foot reaches ahead of its leg). A foot
-    // that lost its toes to the silhouettes' noise then no longer decides
-    // alone.
+    // And the knees, which bend forward (KneeBend), with the feet counted
+    // at about what a foot reaches ahead of its leg: a foot that lost its
+    // toes to the silhouettes' noise no longer decides alone, and short
+    // soles pointing away from bent knees give way to them
+    // (FacingFromFeetAndKnees). Measured (8 views, cached skeletons):
+    // under strong noise the feet alone faced more than 90 degrees off in
+    // 113 of 199 frames, the knees alone in 7; the rule took side-correct
+    // from 69.5 to 82.0% (200 subjects; held out, seeds 1001-1200: 64.0 to
+    // 76.5%). Clean silhouettes: seeds 1-600 unchanged, one frame of 400
+    // held out lost (its knees bend backwards), as is one of 200 under mild
+    // noise.
     const PartLabel* crotch_label = find("crotch");
+    bool knees_over_feet = false;
     if (crotch_label && crotch_label->found) {
       Eigen::Vector3d knees = Eigen::Vector3d::Zero();
       for (const int foot : feet) {
         knees += KneeBend(result->tree, data.IndexOf(crotch_label->data_vertex), foot, subject.up,
                           subject.height);
       }
-      const Eigen::Vector3d combined =
-          (estimate.found ? Eigen::Vector3d(estimate.facing * 0.04 * subject.height *
-                                            static_cast<double>(feet.size()))
-                          : Eigen::Vector3d::Zero()) +
-          knees;
-      if (combined.norm() > 1e-9 * subject.height) {
-        estimate.facing = combined.normalized();
-        estimate.found = true;
-      }
+      const LegsFacing legs = FacingFromFeetAndKnees(estimate, static_cast<int>(feet.size()),
+                                                     knees, subject.height);
+      estimate = legs.estimate;
+      knees_over_feet = legs.knees_over_feet;
     }
     // Across the hips, where silhouette noise took the toes: unless the
     // feet agree (two feet on the ground agreeing to 0.9, or one), a legs'
@@ -541,7 +543,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     if (across_hips || estimate.found) {
       subject.facing = estimate.facing;
-      subject.facing_source = across_hips ? "hips" : "legs";
+      subject.facing_source = across_hips ? "hips" : knees_over_feet ? "knees" : "legs";
       confidence.facing_agreement = estimate.agreement;  // 0 when the feet gave nothing
     } else {
       subject.facing = Horizontal(Eigen::Vector3d::UnitZ(), subject.up);

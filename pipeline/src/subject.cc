@@ -1,6 +1,7 @@
 // Copyright poseinit authors.
 #include "poseinit/pipeline/subject.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -184,13 +185,28 @@ FacingEstimate EstimateFacingFromFeet(
     // (heel), so the foot's centroid lies ahead of the leg, however it is
     // pitched.
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    int count = 0;
+    std::vector<Eigen::Vector3d> sole;
     for (const Eigen::Vector3d& p : own) {
       if (height_of(p) - low > kFoot * height) continue;
       centroid += p;
-      ++count;
+      sole.push_back(p);
     }
-    if (count == 0) continue;
+    if (sole.empty()) continue;
+    const int count = static_cast<int>(sole.size());
+    // The sole's length: its extent along its principal horizontal axis.
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& p : sole) {
+      const Eigen::Vector3d q = Across(p - centroid / count, u);
+      scatter += q * q.transpose();
+    }
+    const Eigen::Vector3d axis =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(2);
+    double first = std::numeric_limits<double>::infinity();
+    double last = -first;
+    for (const Eigen::Vector3d& p : sole) {
+      first = std::min(first, p.dot(axis));
+      last = std::max(last, p.dot(axis));
+    }
     Eigen::Vector3d origin = ankles[f];
     const std::vector<Eigen::Vector3d>& chain = chains[f];
     for (size_t i = chain.size() - 1; i > 0; --i) {
@@ -216,8 +232,9 @@ FacingEstimate EstimateFacingFromFeet(
     const Eigen::Vector3d direction = Across(centroid / count - origin, u);
     sum += direction;
     total_length += direction.norm();
+    estimate.longest_sole = std::max(estimate.longest_sole, last - first);
   }
-  if (!(total_length > 0) || !(sum.norm() > 1e-9 * height)) return estimate;
+  if (!(total_length > 0) || !(sum.norm() > 1e-9 * height)) return FacingEstimate();
   estimate.found = true;
   estimate.facing = sum.normalized();
   estimate.agreement = std::min(1.0, sum.norm() / total_length);
@@ -276,6 +293,30 @@ std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_dista
     }
   }
   return spurs;
+}
+
+LegsFacing FacingFromFeetAndKnees(const FacingEstimate& feet, int num_feet,
+                                  const Eigen::Vector3d& knees, double height) {
+  // Fractions of the height.
+  constexpr double kFootReach = 0.04;
+  constexpr double kShortSole = 0.08;
+  constexpr double kBentKnees = 0.02;
+  LegsFacing legs;
+  legs.estimate = feet;
+  legs.knees_over_feet = feet.found && feet.longest_sole < kShortSole * height &&
+                         knees.norm() >= kBentKnees * height && feet.facing.dot(knees) < 0;
+  const Eigen::Vector3d combined =
+      legs.knees_over_feet
+          ? knees
+          : Eigen::Vector3d(
+                (feet.found ? Eigen::Vector3d(feet.facing * kFootReach * height * num_feet)
+                            : Eigen::Vector3d::Zero()) +
+                knees);
+  if (combined.norm() > 1e-9 * height) {
+    legs.estimate.facing = combined.normalized();
+    legs.estimate.found = true;
+  }
+  return legs;
 }
 
 Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, double start,

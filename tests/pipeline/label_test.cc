@@ -223,6 +223,54 @@ TEST(LabelTest, LegsJoinedToTheAnklesTakeTheShortLeggedModel) {
   EXPECT_TRUE(default_fitted && short_fitted);
 }
 
+TEST(LabelTest, ToesLostFromTheSilhouettesLeaveTheFacingToTheKnees) {
+  // Knees bent, feet flat; every view loses the front of both feet (a disc
+  // of 0.03 x height around each toe tip), as background subtraction often
+  // does on the floor. The heels left behind point the feet backwards
+  // (without the knees' rule the subject came out facing 150 degrees off,
+  // left and right swapped); the knees, bent forward, decide.
+  BodyPose pose = NamedPose("standing");
+  for (LegPose* leg : {&pose.left_leg, &pose.right_leg}) {
+    leg->hip_flexion = 25;
+    leg->knee_flexion = 45;
+    leg->ankle_flexion = 20;
+  }
+  const SyntheticHuman human = MakeSyntheticHuman(pose, BodyShape());
+  const GroundTruth truth = TruthOf(human);
+  SilhouetteSet views = RenderRing(human.mesh, 8);
+  {
+    // With the whole feet, the feet (with the knees) decide.
+    const LabelResult whole = LabelSilhouettes(views, "whole feet", LabelOptions());
+    EXPECT_EQ(whole.subject.facing_source, "legs");
+    const FrameScore score = ScoreFrame(truth, PredictionsOf(whole));
+    EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+  }
+  for (size_t v = 0; v < views.masks.size(); ++v) {
+    const Camera& camera = views.cameras.cameras[v];
+    for (const Extremity& e : human.extremities) {
+      if (ExtremityType(e.name) != "foot") continue;
+      const Eigen::Vector2d centre = camera.Project(e.tip);
+      const double radius =
+          (camera.Project(e.tip + 0.03 * human.height * human.up) - centre).norm();
+      Mask& mask = views.masks[v];
+      for (int y = 0; y < mask.height; ++y) {
+        for (int x = 0; x < mask.width; ++x) {
+          if ((Eigen::Vector2d(x + 0.5, y + 0.5) - centre).norm() <= radius) {
+            mask.Set(x, y, false);
+          }
+        }
+      }
+    }
+  }
+  const LabelResult result = LabelSilhouettes(views, "toes lost", LabelOptions());
+  ExpectConsistent(result);
+  EXPECT_EQ(result.subject.facing_source, "knees");
+  EXPECT_GT(result.subject.facing.dot(truth.facing), std::cos(30 * M_PI / 180))
+      << result.subject.facing.transpose();
+  const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
+  EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+}
+
 TEST(LabelTest, EmptyHullIsOneClearError) {
   const SyntheticHuman human = MakeSyntheticHuman(NamedPose("standing"), BodyShape());
   SilhouetteSet set = RenderRing(human.mesh, 4);
@@ -329,6 +377,8 @@ TEST(SubjectTest, FacingFromTheSoles) {
   ASSERT_TRUE(facing.found);
   EXPECT_NEAR(facing.facing.z(), 1.0, 1e-12);
   EXPECT_NEAR(facing.agreement, 1.0, 1e-12);
+  // Both soles reach from 0.1 behind their centroid to 0.1 ahead.
+  EXPECT_NEAR(facing.longest_sole, 0.2, 1e-9);
   // Junctions with long branches and out-of-range ids are skipped.
   EXPECT_FALSE(EstimateFacingFromFeet(feet.tree, {0, 7}, feet.mesh, {0, 1, 0}, 2.0).found);
 }
@@ -436,7 +486,49 @@ TEST(SubjectTest, FacingFromFeetFlatOnTheHeelsOrOnTheToes) {
     ASSERT_TRUE(facing.found) << "pitch " << pitch;
     EXPECT_GT(facing.facing.z(), 0.99) << "pitch " << pitch;
     EXPECT_GT(facing.agreement, 0.99) << "pitch " << pitch;
+    // A flat box foot's whole sole, 0.15 long, is its bottom slab.
+    if (pitch == 0.0) EXPECT_NEAR(facing.longest_sole, 0.15, 1e-9);
   }
+}
+
+TEST(SubjectTest, ShortSolesPointingAwayFromBentKneesGiveWayToThem) {
+  // Two feet of a subject 1 tall pointing back (-Z), knees bent forward.
+  FacingEstimate feet;
+  feet.found = true;
+  feet.facing = Eigen::Vector3d(0, 0, -1);
+  feet.agreement = 1.0;
+  feet.longest_sole = 0.05;  // the toes lost: the heels are left
+  const Eigen::Vector3d knees(0.01, 0, 0.04);
+  LegsFacing legs = FacingFromFeetAndKnees(feet, 2, knees, 1.0);
+  EXPECT_TRUE(legs.knees_over_feet);
+  ASSERT_TRUE(legs.estimate.found);
+  EXPECT_NEAR((legs.estimate.facing - knees.normalized()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(legs.estimate.agreement, 1.0, 1e-12);  // the feet's, kept
+  // Whole soles (0.15) keep their say: 2 x 0.04 back against 0.04 ahead.
+  feet.longest_sole = 0.15;
+  legs = FacingFromFeetAndKnees(feet, 2, knees, 1.0);
+  EXPECT_FALSE(legs.knees_over_feet);
+  EXPECT_LT(legs.estimate.facing.z(), -0.9);
+  // Nor do nearly straight knees (under 0.02) overrule short soles.
+  feet.longest_sole = 0.05;
+  legs = FacingFromFeetAndKnees(feet, 2, Eigen::Vector3d(0, 0, 0.015), 1.0);
+  EXPECT_FALSE(legs.knees_over_feet);
+  EXPECT_LT(legs.estimate.facing.z(), -0.9);
+  // Feet and knees agreeing add up; the threshold scales with the height.
+  legs = FacingFromFeetAndKnees(feet, 2, Eigen::Vector3d(0, 0, -0.03), 2.0);
+  EXPECT_FALSE(legs.knees_over_feet);
+  EXPECT_NEAR(legs.estimate.facing.z(), -1.0, 1e-12);
+  legs = FacingFromFeetAndKnees(feet, 2, Eigen::Vector3d(0, 0, 0.03), 2.0);
+  EXPECT_FALSE(legs.knees_over_feet);  // 0.03 is under 0.02 x 2
+  EXPECT_NEAR(legs.estimate.facing.z(), -1.0, 1e-12);
+  // Without feet, the knees alone (not overruling anything); with neither,
+  // nothing.
+  legs = FacingFromFeetAndKnees(FacingEstimate(), 0, knees, 1.0);
+  EXPECT_FALSE(legs.knees_over_feet);
+  ASSERT_TRUE(legs.estimate.found);
+  EXPECT_NEAR((legs.estimate.facing - knees.normalized()).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(FacingFromFeetAndKnees(FacingEstimate(), 0, Eigen::Vector3d::Zero(), 1.0)
+                   .estimate.found);
 }
 
 TEST(SubjectTest, PointsAlongPathFollowTheSkeleton) {

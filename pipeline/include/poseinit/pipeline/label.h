@@ -135,9 +135,11 @@ struct SubjectInfo {
   /// "option", "camera file" or "default".
   std::string up_source;
   Eigen::Vector3d facing = Eigen::Vector3d::UnitZ();
-  /// "option", "legs" (the feet on the ground and the knees' bend), "hips"
-  /// (across the hips, when the feet disagreed with it; FacingAcrossHips)
-  /// or "default" (the legs gave nothing).
+  /// "option", "legs" (the feet on the ground and the knees' bend),
+  /// "knees" (the knees alone, where short soles pointed away from them:
+  /// FacingFromFeetAndKnees), "hips" (across the hips, when the feet
+  /// disagreed with it; FacingAcrossHips) or "default" (the legs gave
+  /// nothing).
   std::string facing_source;
   /// up x facing.
   Eigen::Vector3d left = Eigen::Vector3d::UnitX();

@@ -30,6 +30,11 @@ struct FacingEstimate {
   /// of their lengths, in [0, 1]; 1 when they point exactly the same way, 0
   /// when opposite ways.
   double agreement = 0.0;
+  /// The longest sole of the feet counted: the extent of a foot's bottom
+  /// (the part that gives its centroid) along its principal horizontal
+  /// axis, in metres; 0 when not `found`. A whole foot's sole is about
+  /// 0.15 x height long; one whose toes the silhouettes lost is short.
+  double longest_sole = 0.0;
 };
 
 /// The facing direction from the feet. For each foot (a leaf of `tree`, by
@@ -51,11 +56,29 @@ struct FacingEstimate {
 /// depend on where the skeleton's foot branch ends (toe or heel). A foot on
 /// a junction whose other edges are all shorter than 0.1 x height (toe or
 /// heel spurs that the alignment cut) follows its longest edge, its chain
-/// from the junction; other junctions are skipped.
+/// from the junction; other junctions are skipped. Also reports the
+/// longest sole (FacingEstimate::longest_sole).
 FacingEstimate EstimateFacingFromFeet(
     const SkeletonTree& tree, const std::vector<int>& foot_vertices,
     const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& mesh_vertices,
     const Eigen::Vector3d& up, double height);
+
+/// The legs' facing: the feet's (`feet`, from EstimateFacingFromFeet)
+/// counted at 0.04 x `height` for each of the `num_feet` feet (about what
+/// a foot reaches ahead of its leg), plus `knees`, the sum of the legs'
+/// KneeBend (knees bend forward; 0.02 to 0.1 x height for a bent leg),
+/// normalised, with the feet's agreement. When every sole counted is short
+/// (FacingEstimate::longest_sole under 0.08 x height) and the feet point
+/// away from clearly bent knees (|knees| at least 0.02 x height), the knees
+/// alone decide, with `knees_over_feet` set: the silhouettes lost the toes,
+/// and the heel left behind turns a foot backwards. Not found when the
+/// feet gave nothing and the knees are straight.
+struct LegsFacing {
+  FacingEstimate estimate;
+  bool knees_over_feet = false;
+};
+LegsFacing FacingFromFeetAndKnees(const FacingEstimate& feet, int num_feet,
+                                  const Eigen::Vector3d& knees, double height);
 
 /// The mean of the points `start` to `end` along the skeleton path of
 /// `tree` from tree vertex index `from` to index `to` (arc lengths from
