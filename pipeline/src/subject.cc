@@ -117,6 +117,7 @@ FacingEstimate EstimateFacingFromFeet(
   std::vector<double> leaf_heights;
   for (const int foot : foot_vertices) {
     if (foot < 0 || foot >= tree.tree.NumVertices() || !tree.tree.Vertex(foot).position) continue;
+    const int foot_id = tree.tree.Vertex(foot).id;  // edges name their ends by id
     // The foot's edge: its only one, or, for a foot on a junction whose
     // other edges are spurs (a toe or heel branch that the alignment cut),
     // its longest.
@@ -126,7 +127,7 @@ FacingEstimate EstimateFacingFromFeet(
     double second = -1.0;
     for (int e = 0; e < tree.tree.NumEdges(); ++e) {
       const TreeEdge& edge = tree.tree.Edge(e);
-      if (edge.u != foot && edge.v != foot) continue;
+      if (edge.u != foot_id && edge.v != foot_id) continue;
       ++degree;
       if (edge.weight > longest) {
         second = longest;
@@ -142,7 +143,7 @@ FacingEstimate EstimateFacingFromFeet(
     }
     std::vector<Eigen::Vector3d> polyline = tree.polylines[edge_index];
     if (polyline.empty()) continue;
-    if (tree.tree.Edge(edge_index).v == foot) std::reverse(polyline.begin(), polyline.end());
+    if (tree.tree.Edge(edge_index).v == foot_id) std::reverse(polyline.begin(), polyline.end());
     Eigen::Vector3d ankle = polyline.back();
     for (const Eigen::Vector3d& p : polyline) {
       if (height_of(p) >= kAnkle * height) {

@@ -383,6 +383,25 @@ TEST(SubjectTest, FacingFromTheSoles) {
   EXPECT_FALSE(EstimateFacingFromFeet(feet.tree, {0, 7}, feet.mesh, {0, 1, 0}, 2.0).found);
 }
 
+TEST(SubjectTest, FeetAreTreeIndicesWhateverTheIds) {
+  // The same two feet in a tree whose vertex ids are not its indices.
+  const TwoFeet feet(0.02, 0.05);
+  SkeletonTree renamed;
+  renamed.polylines = feet.tree.polylines;
+  for (const TreeVertex& v : feet.tree.tree.Vertices()) {
+    renamed.tree.AddVertex(v.id + 10, v.label, *v.position);
+  }
+  for (int e = 0; e < feet.tree.tree.NumEdges(); ++e) {
+    const TreeEdge& edge = feet.tree.tree.Edge(e);
+    renamed.tree.AddEdge(edge.u + 10, edge.v + 10, edge.weight);
+  }
+  const FacingEstimate facing =
+      EstimateFacingFromFeet(renamed, {1, 2}, feet.mesh, {0, 1, 0}, 2.0);
+  ASSERT_TRUE(facing.found);
+  EXPECT_NEAR(facing.facing.z(), 1.0, 1e-12);
+  EXPECT_NEAR(facing.longest_sole, 0.2, 1e-9);
+}
+
 TEST(SubjectTest, FootOnAJunctionWithToeSpursFollowsItsLeg) {
   // The alignment placed the first foot on a junction at its ankle, cutting
   // a toe spur (0.05 long, under 0.1 x height) off it: the foot still
@@ -482,7 +501,7 @@ TEST(SubjectTest, FacingFromFeetFlatOnTheHeelsOrOnTheToes) {
   for (const double pitch : {0.0, 15.0, 25.0, -20.0, -40.0}) {
     const PitchedFeet feet(pitch);
     const FacingEstimate facing =
-        EstimateFacingFromFeet(feet.tree, {1, 2}, feet.mesh, {0, 1, 0}, 1.0);
+        EstimateFacingFromFeet(feet.tree, {2, 3}, feet.mesh, {0, 1, 0}, 1.0);  // ids 1 and 2
     ASSERT_TRUE(facing.found) << "pitch " << pitch;
     EXPECT_GT(facing.facing.z(), 0.99) << "pitch " << pitch;
     EXPECT_GT(facing.agreement, 0.99) << "pitch " << pitch;

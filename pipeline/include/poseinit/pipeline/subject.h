@@ -38,7 +38,7 @@ struct FacingEstimate {
 };
 
 /// The facing direction from the feet. For each foot (a leaf of `tree`, by
-/// tree vertex id): its ankle is the first point of its chain, from the
+/// tree vertex index): its ankle is the first point of its chain, from the
 /// leaf, at least 0.05 x `height` above the floor (the lowest mesh vertex
 /// along up); its own mesh vertices are those within 0.15 x height of the
 /// ankle horizontally, nearer to it than to the other ankles, at most 0.15 x
