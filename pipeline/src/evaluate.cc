@@ -909,6 +909,10 @@ std::vector<ConditionSummary> SummarizeConditions(const EvaluationReport& report
       summary.num_side_correct += frame->facts.score.side_correct;
       scores[c].push_back(frame->facts.score);
       if (frame->failure != FailureClass::kNone) ++failures[frame->failure];
+      if (frame->labelled && frame->relative_cost > kPoorFitRelativeCost) {
+        ++summary.num_poor_fit;
+        summary.num_poor_fit_failed += !frame->facts.score.side_correct;
+      }
       if (frame->labelled) {
         totals.push_back(frame->total_ms);
         for (const auto& [stage, ms] : frame->timings_ms) stage_ms[stage].push_back(ms);
@@ -1070,16 +1074,21 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
          "extremity has no leaf within the tolerance (a limb lost or merged, as a head "
          "absorbed into the torso); else **alignment** "
          "(the tree has the limbs but some extremity is mislabelled).\n\n";
-  out << "| condition | failed | hull | skeleton | alignment | side | of them, pipeline errors |\n"
-         "|---|---|---|---|---|---|---|\n";
+  out << "| condition | failed | hull | skeleton | alignment | side | of them, pipeline errors | "
+         "flagged poor fit (of them failed) |\n"
+         "|---|---|---|---|---|---|---|---|\n";
   for (size_t c = 0; c < summaries.size(); ++c) {
     const ConditionSummary& s = summaries[c];
     int num_failed = 0;
     for (const auto& [failure, count] : s.failures) num_failed += count;
     out << "| " << ConditionLabel(s.condition) << " | " << num_failed;
     for (const auto& [failure, count] : s.failures) out << " | " << count;
-    out << " | " << s.num_frames - s.num_labelled << " |\n";
+    out << " | " << s.num_frames - s.num_labelled << " | " << s.num_poor_fit << " ("
+        << s.num_poor_fit_failed << ") |\n";
   }
+  out << "\nA fit is flagged poor (`confidence.poor_fit` in labels.json, a warning from "
+         "`label`) when its relative cost is above "
+      << Fixed(kPoorFitRelativeCost, 2) << ".\n";
   {
     int side = 0, side_facing = 0, facing_wrong = 0, labelled = 0;
     for (const EvaluationFrame& frame : report.frames) {
@@ -1260,6 +1269,8 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     nlohmann::ordered_json failures;
     for (const auto& [failure, count] : s.failures) failures[ToString(failure)] = count;
     c["failures"] = failures;
+    c["poor_fits"] = s.num_poor_fit;
+    c["poor_fits_failed"] = s.num_poor_fit_failed;
     nlohmann::ordered_json stages;
     for (const auto& [stage, ms] : s.median_stage_ms) stages[stage] = number(ms);
     stages["total"] = number(s.median_total_ms);

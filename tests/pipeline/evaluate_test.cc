@@ -365,6 +365,23 @@ TEST(EvaluateTest, TinyEvaluation) {
   int failures = 0;
   for (const auto& [failure, count] : summaries[0].failures) failures += count;
   EXPECT_EQ(failures, 3 - sides);
+  // Poor fits: the labelled frames above the bound, with those not
+  // side-correct among them.
+  {
+    EvaluationReport flagged = report;
+    for (EvaluationFrame& frame : flagged.frames) frame.relative_cost = 0.1;
+    flagged.frames[0].labelled = true;
+    flagged.frames[0].relative_cost = kPoorFitRelativeCost + 0.1;
+    flagged.frames[0].facts.score.side_correct = false;
+    flagged.frames[1].labelled = true;
+    flagged.frames[1].relative_cost = kPoorFitRelativeCost + 0.2;
+    flagged.frames[1].facts.score.side_correct = true;
+    flagged.frames[2].labelled = false;  // not labelled: not counted
+    flagged.frames[2].relative_cost = kPoorFitRelativeCost + 0.3;
+    const ConditionSummary summary = SummarizeConditions(flagged)[0];
+    EXPECT_EQ(summary.num_poor_fit, 2);
+    EXPECT_EQ(summary.num_poor_fit_failed, 1);
+  }
 
   // The CSV: a header and one row per frame, every row as wide as it.
   const std::vector<std::vector<std::string>> rows = ParseCsv(EvaluationCsv(report));
@@ -403,6 +420,7 @@ TEST(EvaluateTest, TinyEvaluation) {
   const std::string md = ReadAll(dir.path() / "report.md");
   EXPECT_NE(md.find("## Failures by stage"), std::string::npos);
   EXPECT_NE(md.find("8 views, noise none"), std::string::npos);
+  EXPECT_NE(md.find("flagged poor fit"), std::string::npos);
 }
 
 // A tolerance no labelling meets: every frame fails, so the worst are

@@ -258,6 +258,11 @@ struct ConditionSummary {
   ScoreSummary scores;
   /// Failed (not side-correct) frames per class, FailureClasses() order.
   std::vector<std::pair<FailureClass, int>> failures;
+  /// Labelled frames whose fit was flagged poor (relative cost above
+  /// kPoorFitRelativeCost, LabelConfidence::poor_fit), and how many of them
+  /// are not side-correct: how well the flag warns of a wrong result.
+  int num_poor_fit = 0;
+  int num_poor_fit_failed = 0;
   /// Median ms per stage over the labelled frames (every stage that occurs,
   /// in pipeline order) and of the total.
   StageTimings median_stage_ms;
