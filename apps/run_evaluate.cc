@@ -90,6 +90,11 @@ int RunEvaluate(int argc, char** argv) {
                  "(0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+  app.add_option("--max-misses", options.label.hull.max_misses,
+                 "keep a voxel that at most this many views reject (0: the visual hull; 1 "
+                 "survives a limb tip one silhouette missed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   app.add_option("--modes", modes,
                  "alignment modes, a list of rooted, rooted-unrooted, unrooted-rooted, unrooted")
       ->capture_default_str();
@@ -132,7 +137,8 @@ int RunEvaluate(int argc, char** argv) {
   }
   if (!options.meshes_dir.empty()) {
     for (const char* option :
-         {"--views", "--noise", "--resolution", "--subjects", "--shapes", "--fill-holes"}) {
+         {"--views", "--noise", "--resolution", "--subjects", "--shapes", "--fill-holes",
+          "--max-misses"}) {
       if (app.count(option) > 0) {
         throw std::invalid_argument(std::string(option) + ": not used with --meshes");
       }

@@ -62,6 +62,11 @@ int RunHull(int argc, char** argv) {
                  "not connected to the image border: segmentation noise) before carving; 0: none")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+  app.add_option("--max-misses", options.max_misses,
+                 "keep a voxel that at most this many views reject (0: the visual hull; 1 "
+                 "survives a limb tip one silhouette missed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   int dilate = 0;
   int erode = 0;
   app.add_option("--dilate", dilate,

@@ -71,6 +71,11 @@ void AddCommonOptions(CLI::App* app, CommonOptions* o) {
                   "(segmentation noise; 0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+  app->add_option("--max-misses", o->label.hull.max_misses,
+                  "keep a voxel that at most this many views reject (0: the visual hull; 1 "
+                  "survives a limb tip one silhouette missed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   app->add_option("--hull-max-vertices", o->label.hull.max_vertices,
                   "most vertices of the hull mesh given to the skeleton")
       ->capture_default_str();

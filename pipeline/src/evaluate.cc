@@ -562,6 +562,12 @@ bool EvaluateOptions::Check(std::string* why) const {
       }
     }
     if (duplicates(views)) return fail("--views: a view count is repeated");
+    for (const int v : views) {
+      if (label.hull.max_misses >= v) {
+        return fail("--max-misses: " + std::to_string(label.hull.max_misses) +
+                    " would let every one of " + std::to_string(v) + " views miss a voxel");
+      }
+    }
     if (noise.empty()) return fail("--noise: no noise level");
     for (const std::string& n : noise) {
       if (std::find(NoiseLevelNames().begin(), NoiseLevelNames().end(), n) ==
@@ -1022,6 +1028,10 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
     } else {
       out << " (holes not filled)";
     }
+    if (o.label.hull.max_misses > 0) {
+      out << ", voxels kept when at most " << o.label.hull.max_misses
+          << " view(s) reject them";
+    }
   }
   out << "; " << report.conditions.size() << " condition(s), " << report.frames.size()
       << " frames in " << Fixed(report.wall_s, 1) << " s on " << report.num_workers
@@ -1225,6 +1235,7 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     options["resolutions"] = o.resolutions;
     options["image_size"] = {o.width, o.height};
     options["fill_holes_area"] = o.label.hull.fill_holes_area;
+    options["max_misses"] = o.label.hull.max_misses;
   } else {
     options["meshes"] = o.meshes_dir;
   }

@@ -42,6 +42,7 @@ Json OptionsJson(const LabelOptions& o) {
                   {"voxel_size", o.hull.voxel_size},
                   {"outside", ToString(o.hull.outside)},
                   {"min_views", o.hull.min_views},
+                  {"max_misses", o.hull.max_misses},
                   {"surface_offset", o.hull.surface_offset},
                   {"max_vertices", o.hull.max_vertices},
                   {"blur_sigma", o.hull.blur_sigma}};

@@ -174,6 +174,10 @@ TEST(EvaluateTest, OptionsCheckNamesTheOption) {
   expect([](EvaluateOptions* o) { o->views = {1}; }, "--views");
   expect([](EvaluateOptions* o) { o->views = {}; }, "--views");
   expect([](EvaluateOptions* o) { o->views = {8, 8}; }, "--views");
+  expect([](EvaluateOptions* o) {
+    o->views = {4, 8};
+    o->label.hull.max_misses = 4;
+  }, "--max-misses");
   expect([](EvaluateOptions* o) { o->noise = {"loud"}; }, "--noise");
   expect([](EvaluateOptions* o) { o->resolutions = {2}; }, "--resolution");
   expect([](EvaluateOptions* o) { o->modes = {}; }, "--modes");

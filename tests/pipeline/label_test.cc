@@ -506,7 +506,9 @@ TEST(SubjectTest, FacingFromFeetFlatOnTheHeelsOrOnTheToes) {
     EXPECT_GT(facing.facing.z(), 0.99) << "pitch " << pitch;
     EXPECT_GT(facing.agreement, 0.99) << "pitch " << pitch;
     // A flat box foot's whole sole, 0.15 long, is its bottom slab.
-    if (pitch == 0.0) EXPECT_NEAR(facing.longest_sole, 0.15, 1e-9);
+    if (pitch == 0.0) {
+      EXPECT_NEAR(facing.longest_sole, 0.15, 1e-9);
+    }
   }
 }
 

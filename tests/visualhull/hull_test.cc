@@ -305,6 +305,64 @@ TEST(Hull, ShrinksTowardTheShapeAsViewsAreAdded) {
   EXPECT_GT(hulls[2].occupied_volume, 0.97 * volume);
 }
 
+TEST(Hull, ALimbEndOneViewMissedSurvivesOneMiss) {
+  // A sphere whose top cap (above 0.3 of its radius) one view's silhouette
+  // lost. The visual hull loses the cap; keeping the voxels that at most
+  // one view rejects keeps every voxel of the clean hull, at a volume
+  // within 10% of it (the volume only one view carves away).
+  const double radius = 0.5;
+  const TriangleMesh sphere = MakeIcosphere(5, radius, kCentre);
+  const CameraSet cameras = Ring(8);
+  const std::vector<Mask> clean = RenderSilhouettes(sphere, cameras);
+  std::vector<Mask> damaged = clean;
+  const Camera& camera = cameras.cameras[3];
+  const double cut = camera.Project(kCentre + Vector3d(0, 0.3 * radius, 0)).y();
+  for (int y = 0; y < damaged[3].height; ++y) {
+    for (int x = 0; x < damaged[3].width; ++x) {
+      if (y + 0.5 < cut) damaged[3].Set(x, y, false);  // image y grows downwards
+    }
+  }
+  HullOptions options;
+  options.bbox = Eigen::AlignedBox3d(kCentre - Vector3d::Constant(0.7),
+                                     kCentre + Vector3d::Constant(0.7));
+  options.resolution = 96;
+  const HullResult reference = CarveVisualHull(cameras, clean, options);
+  const HullResult carved = CarveVisualHull(cameras, damaged, options);
+  options.max_misses = 1;
+  const HullResult kept = CarveVisualHull(cameras, damaged, options);
+  ExpectClosedSinglePiece(kept.mesh, "one miss");
+  int64_t lost = 0;
+  int64_t lost_with_misses = 0;
+  for (size_t i = 0; i < reference.occupancy.occupied.size(); ++i) {
+    lost += reference.occupancy.occupied[i] && !carved.occupancy.occupied[i];
+    lost_with_misses += reference.occupancy.occupied[i] && !kept.occupancy.occupied[i];
+  }
+  EXPECT_GT(lost, reference.num_occupied / 20);  // the cap: about 12% of the ball
+  EXPECT_EQ(lost_with_misses, 0);
+  EXPECT_LT(kept.occupied_volume, 1.10 * reference.occupied_volume);  // 1.056 measured
+  // The voxel at the top of the cap is occupied only with the miss allowed.
+  const auto occupied_at = [](const HullResult& hull, const Vector3d& p) {
+    const auto& grid = hull.occupancy;
+    const Eigen::Vector3d index = ((p - grid.origin) / grid.spacing).array().round();
+    const size_t i = static_cast<size_t>(index.x()) +
+                     grid.nx * (static_cast<size_t>(index.y()) +
+                                grid.ny * static_cast<size_t>(index.z()));
+    return grid.occupied.at(i) != 0;
+  };
+  const Vector3d top = kCentre + Vector3d(0, 0.9 * radius, 0);
+  EXPECT_TRUE(occupied_at(reference, top));
+  EXPECT_FALSE(occupied_at(carved, top));
+  EXPECT_TRUE(occupied_at(kept, top));
+  // As many misses as views is an error naming the option.
+  options.max_misses = 8;
+  try {
+    CarveVisualHull(cameras, damaged, options);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("max_misses"), std::string::npos) << error.what();
+  }
+}
+
 TEST(Hull, CoarseToFineEqualsVoxelByVoxel) {
   // Block tests are exact for cameras without distortion: the octree carve
   // must equal testing every voxel, whatever the block size, the policy
@@ -315,9 +373,12 @@ TEST(Hull, CoarseToFineEqualsVoxelByVoxel) {
   cameras.cameras[2] = LookAtCamera(Vector3d(1.3, 1.0, 0.2), kCentre, 640, 480, 554.0);
   cameras.cameras[2].name = "close";
   const std::vector<Mask> masks = RenderSilhouettes(human.mesh, cameras);
-  for (const OutsidePolicy policy : {OutsidePolicy::kEmpty, OutsidePolicy::kOccupied}) {
+  for (const auto& [policy, misses] : std::vector<std::pair<OutsidePolicy, int>>{
+           {OutsidePolicy::kEmpty, 0}, {OutsidePolicy::kOccupied, 0},
+           {OutsidePolicy::kEmpty, 1}, {OutsidePolicy::kOccupied, 2}}) {
     HullOptions options;
     options.outside = policy;
+    options.max_misses = misses;
     options.resolution = 96;
     options.extract_surface = false;
     options.bbox = Eigen::AlignedBox3d(Vector3d(-1, -0.05, -1), Vector3d(1, 1.85, 1));
@@ -333,9 +394,11 @@ TEST(Hull, CoarseToFineEqualsVoxelByVoxel) {
         options.num_threads = threads;
         const HullResult hull = CarveVisualHull(cameras, masks, options);
         EXPECT_EQ(hull.num_occupied, reference.num_occupied)
-            << ToString(policy) << ", levels " << levels << ", threads " << threads;
+            << ToString(policy) << ", misses " << misses << ", levels " << levels
+            << ", threads " << threads;
         EXPECT_TRUE(hull.occupancy.occupied == reference.occupancy.occupied)
-            << ToString(policy) << ", levels " << levels << ", threads " << threads;
+            << ToString(policy) << ", misses " << misses << ", levels " << levels
+            << ", threads " << threads;
         if (levels >= 3) {
           EXPECT_LT(hull.num_voxel_tests, reference.num_voxel_tests / 4);
         }

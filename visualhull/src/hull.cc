@@ -250,6 +250,8 @@ struct CarveSettings {
   bool conservative = false;
   int block_levels = 4;
   int num_threads = 1;
+  // Views that may reject a voxel (see HullOptions::max_misses).
+  int max_misses = 0;
 };
 
 struct CarveStats {
@@ -385,7 +387,7 @@ class Carver {
                     const int bi = static_cast<int>(b % blocks[0]);
                     const int bj = static_cast<int>((b / blocks[0]) % blocks[1]);
                     const int bk = static_cast<int>(b / (static_cast<int64_t>(blocks[0]) * blocks[1]));
-                    Block(bi * top, bj * top, bk * top, top, buffer.data(), num_views, 0, 0,
+                    Block(bi * top, bj * top, bk * top, top, buffer.data(), num_views, 0, 0, 0,
                           buffer.data(), &stats[thread]);
                   }
                 });
@@ -410,10 +412,11 @@ class Carver {
   }
 
   // `active` lists the views still to be tested; `seen_all` and `seen_none`
-  // count the views already decided to see all, or none, of the block.
+  // count the views already decided to see all, or none, of the block, and
+  // `misses` those that rejected all of it (at most max_misses may).
   // `buffer` holds the active lists of the levels below.
   void Block(int i0, int j0, int k0, int size, const int* active, int num_active,
-             int seen_all, int seen_none, int* buffer, CarveStats* stats) {
+             int seen_all, int seen_none, int misses, int* buffer, CarveStats* stats) {
     const int i1 = std::min(i0 + size, grid_.n[0]) - 1;
     const int j1 = std::min(j0 + size, grid_.n[1]) - 1;
     const int k1 = std::min(k0 + size, grid_.n[2]) - 1;
@@ -427,10 +430,9 @@ class Carver {
       for (int a = 0; a < num_active; ++a) {
         const int v = active[a];
         const int c = ClassifyPoint(views_[v], grid_, v, i0, j0, k0);
-        if (c == 0) return;
-        if (c < 0) {
-          if (!occupied_outside) return;
-        } else {
+        if (c == 0 || (c < 0 && !occupied_outside)) {
+          if (++misses > settings_.max_misses) return;
+        } else if (c > 0) {
           ++seen;
         }
       }
@@ -443,7 +445,7 @@ class Carver {
       // Testing a 2x2x2 block as a whole costs as much as testing its voxels.
       for (int child = 0; child < 8; ++child) {
         Block(i0 + (child & 1), j0 + ((child >> 1) & 1), k0 + ((child >> 2) & 1), 1, active,
-              num_active, seen_all, seen_none, buffer, stats);
+              num_active, seen_all, seen_none, misses, buffer, stats);
       }
       return;
     }
@@ -456,7 +458,10 @@ class Carver {
     for (int a = 0; a < num_active; ++a) {
       const int v = active[a];
       const BlockTest test = ClassifyBlock(views_[v], grid_, v, lo, hi, settings_.outside);
-      if (test.decision == Decision::kReject) return;
+      if (test.decision == Decision::kReject) {
+        if (++misses > settings_.max_misses) return;
+        continue;
+      }
       if (test.decision == Decision::kPass && test.visibility != Visibility::kSome) {
         if (test.visibility == Visibility::kAll) {
           ++seen_all;
@@ -478,7 +483,7 @@ class Carver {
     for (int child = 0; child < 8; ++child) {
       Block(i0 + (child & 1 ? half_size : 0), j0 + (child & 2 ? half_size : 0),
             k0 + (child & 4 ? half_size : 0), half_size, next, num_next, seen_all,
-            seen_none, next, stats);
+            seen_none, misses, next, stats);
     }
   }
 
@@ -706,6 +711,7 @@ Eigen::AlignedBox3d ShrinkToHull(const std::vector<View>& views, Eigen::AlignedB
   settings.conservative = true;
   settings.block_levels = 3;
   settings.num_threads = num_threads;
+  settings.max_misses = options.max_misses;
   for (int iteration = 0; iteration < 6; ++iteration) {
     // A coarse first pass, then 64 cells along the longest side.
     const double cell = box.sizes().maxCoeff() / (iteration == 0 ? 32.0 : 64.0);
@@ -1380,6 +1386,9 @@ bool HullOptions::Check(std::string* why) const {
     }
   }
   if (min_views < 1) return fail("min_views must be >= 1, got " + std::to_string(min_views));
+  if (max_misses < 0 || max_misses > 8) {
+    return fail("max_misses must be in [0, 8] views, got " + std::to_string(max_misses));
+  }
   if (fill_holes_area < 0 || fill_holes_area > 100000) {
     return fail("fill_holes_area must be in [0, 100000] pixels, got " +
                 std::to_string(fill_holes_area));
@@ -1449,6 +1458,11 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
                                 " but there are only " + std::to_string(views.size()) +
                                 " views");
   }
+  if (options.max_misses >= static_cast<int>(views.size())) {
+    throw std::invalid_argument("hull options: max_misses is " +
+                                std::to_string(options.max_misses) + " but there are only " +
+                                std::to_string(views.size()) + " views");
+  }
   result.timings.masks = SecondsSince(step_start);
 
   step_start = Clock::now();
@@ -1488,6 +1502,7 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
   settings.min_views = options.outside == OutsidePolicy::kOccupied ? options.min_views : 1;
   settings.block_levels = options.block_levels;
   settings.num_threads = num_threads;
+  settings.max_misses = options.max_misses;
   const CarveStats stats = Carver(views, grid, settings, occupancy.occupied.data()).Run();
   result.timings.carve = SecondsSince(step_start);
   result.working_volume = Eigen::AlignedBox3d(

@@ -62,6 +62,12 @@ struct HullOptions {
   /// most the number of views). Ignored with kEmpty, where every view must
   /// see it.
   int min_views = 2;
+  /// A voxel is kept when at most this many views reject it (see it as
+  /// background, or, with kEmpty, not see it), in [0, 8] and fewer than the
+  /// views; 0 is the visual hull. 1 keeps a limb's end that one view's
+  /// silhouette missed, at the price of the volume that only one view
+  /// carves away.
+  int max_misses = 0;
   /// Coarse to fine: the grid is tiled by blocks of 2^block_levels voxels
   /// per side, each tested as a whole and split in eight until decided (a
   /// block whose voxel centres all project to background in one view is
