@@ -535,6 +535,10 @@ TEST(SubjectTest, ShortSolesPointingAwayFromBentKneesGiveWayToThem) {
   legs = FacingFromFeetAndKnees(feet, 2, Eigen::Vector3d(0, 0, 0.015), 1.0);
   EXPECT_FALSE(legs.knees_over_feet);
   EXPECT_LT(legs.estimate.facing.z(), -0.9);
+  // Short soles and knees bent the same way: nothing to overrule.
+  legs = FacingFromFeetAndKnees(feet, 2, Eigen::Vector3d(0, 0, -0.04), 1.0);
+  EXPECT_FALSE(legs.knees_over_feet);
+  EXPECT_NEAR(legs.estimate.facing.z(), -1.0, 1e-12);
   // Feet and knees agreeing add up; the threshold scales with the height.
   legs = FacingFromFeetAndKnees(feet, 2, Eigen::Vector3d(0, 0, -0.03), 2.0);
   EXPECT_FALSE(legs.knees_over_feet);

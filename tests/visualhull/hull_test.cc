@@ -353,7 +353,21 @@ TEST(Hull, ALimbEndOneViewMissedSurvivesOneMiss) {
   EXPECT_TRUE(occupied_at(reference, top));
   EXPECT_FALSE(occupied_at(carved, top));
   EXPECT_TRUE(occupied_at(kept, top));
-  // As many misses as views is an error naming the option.
+  // Without a bounding box, the working volume from the silhouettes must
+  // not cut the cap off either: the damaged view's cone lacks it.
+  options.bbox.reset();
+  const HullResult unbounded = CarveVisualHull(cameras, damaged, options);
+  EXPECT_TRUE(unbounded.working_volume.contains(top)) << unbounded.working_volume.max().transpose();
+  EXPECT_TRUE(occupied_at(unbounded, top));
+  options.max_misses = 0;
+  EXPECT_FALSE(CarveVisualHull(cameras, damaged, options).working_volume.contains(top));
+  // Out of [0, 8], or as many misses as views: an error naming the option.
+  for (const int bad : {-1, 9}) {
+    options.max_misses = bad;
+    std::string why;
+    EXPECT_FALSE(options.Check(&why));
+    EXPECT_NE(why.find("max_misses"), std::string::npos) << why;
+  }
   options.max_misses = 8;
   try {
     CarveVisualHull(cameras, damaged, options);
@@ -404,6 +418,29 @@ TEST(Hull, CoarseToFineEqualsVoxelByVoxel) {
         }
       }
     }
+  }
+  // Three views, one leaving the image, at least two seeing a voxel, one
+  // miss allowed: a block that one view rejects and another does not see
+  // is empty, as its voxels are.
+  CameraSet three;
+  three.cameras = {cameras.cameras[0], cameras.cameras[2], cameras.cameras[5]};
+  const std::vector<Mask> three_masks = {masks[0], masks[2], masks[5]};
+  HullOptions options;
+  options.outside = OutsidePolicy::kOccupied;
+  options.min_views = 2;
+  options.max_misses = 1;
+  options.resolution = 64;
+  options.extract_surface = false;
+  options.bbox = Eigen::AlignedBox3d(Vector3d(-1, -0.05, -1), Vector3d(1, 1.85, 1));
+  options.block_levels = 0;
+  const HullResult reference = CarveVisualHull(three, three_masks, options);
+  EXPECT_GT(reference.num_occupied, 1000);
+  for (const int levels : {1, 3, 4}) {
+    options.block_levels = levels;
+    const HullResult hull = CarveVisualHull(three, three_masks, options);
+    EXPECT_TRUE(hull.occupancy.occupied == reference.occupancy.occupied)
+        << "three views, levels " << levels << ": " << hull.num_occupied << " against "
+        << reference.num_occupied;
   }
 }
 

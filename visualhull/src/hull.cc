@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -472,7 +473,8 @@ class Carver {
       }
       next[num_next++] = v;
     }
-    if (occupied_outside && num_views - seen_none < settings_.min_views) return;
+    // Views that rejected the block cannot see it either.
+    if (occupied_outside && num_views - seen_none - misses < settings_.min_views) return;
     if (num_next == 0 || single) {
       // Every view accepts the whole block (or, conservatively, a cell that no
       // view rejects).
@@ -642,7 +644,12 @@ ConeBounds SilhouetteCone(const View& view, OutsidePolicy outside) {
 }
 
 // The box of the intersection of the silhouettes' bounding cones.
-Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy outside) {
+// Views with `left_out[v]` set are not used (all are when it is empty).
+// With `empty` given, cones that share no volume set it and give an empty
+// box instead of throwing.
+Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy outside,
+                                   const std::vector<bool>& left_out = {},
+                                   bool* empty = nullptr) {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const View& view : views) centroid += view.camera->Center();
   centroid /= static_cast<double>(views.size());
@@ -658,6 +665,7 @@ Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy
   const double eps = 1e-12 * half;
   std::vector<Polygon> polyhedron = BoxPolyhedron(start);
   for (size_t v = 0; v < views.size(); ++v) {
+    if (!left_out.empty() && left_out[v]) continue;
     const View& view = views[v];
     const Eigen::Matrix3d& r = view.camera->camera_from_world_rotation;
     const Eigen::Vector3d& t = view.camera->camera_from_world_translation;
@@ -677,6 +685,12 @@ Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy
       normal /= norm;
       offset /= norm;
       ClipPolyhedron(normal, offset, eps, &polyhedron);
+      if (polyhedron.empty() && empty != nullptr) {
+        *empty = true;
+        Eigen::AlignedBox3d none;
+        none.setEmpty();
+        return none;
+      }
       if (polyhedron.empty()) {
         throw std::invalid_argument(
             "hull is empty: the silhouette cone of " + view.label +
@@ -693,11 +707,56 @@ Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy
   const double margin = 1e-6 * half;
   for (int a = 0; a < 3; ++a) {
     if (box.min()[a] < start.min()[a] + margin || box.max()[a] > start.max()[a] - margin) {
+      const size_t used = static_cast<size_t>(
+          std::count(left_out.begin(), left_out.end(), false) +
+          (left_out.empty() ? static_cast<std::ptrdiff_t>(views.size()) : 0));
       throw std::invalid_argument(
-          "the silhouettes' cones do not bound a volume (" + std::to_string(views.size()) +
-          " view" + (views.size() == 1 ? "" : "s") +
-          (views.size() == 1 ? "" : ", nearly parallel") + "): give a bounding box");
+          "the silhouettes' cones do not bound a volume (" + std::to_string(used) + " view" +
+          (used == 1 ? "" : "s") + (used == 1 ? "" : ", nearly parallel") +
+          "): give a bounding box");
     }
+  }
+  return box;
+}
+
+// The box of the points inside the silhouette cones of all views but at
+// most `max_misses`: the union, over every way of leaving that many views
+// out, of the others' IntersectCones (a part that one silhouette missed is
+// then inside the working volume). Ways whose cones share no volume add
+// nothing; one whose cones do not bound a volume throws (that hull is
+// unbounded: give a bounding box), as do more than 5000 ways.
+Eigen::AlignedBox3d IntersectConesAllowingMisses(const std::vector<View>& views,
+                                                 OutsidePolicy outside, int max_misses) {
+  if (max_misses <= 0) return IntersectCones(views, outside);
+  const int n = static_cast<int>(views.size());
+  double ways = 1;
+  for (int i = 0; i < max_misses; ++i) ways = ways * (n - i) / (i + 1);
+  if (ways > 5000) {
+    throw std::invalid_argument("hull options: max_misses " + std::to_string(max_misses) +
+                                " of " + std::to_string(n) +
+                                " views leaves too many ways to bound the volume: give a "
+                                "bounding box");
+  }
+  std::vector<int> left_out(max_misses);
+  std::iota(left_out.begin(), left_out.end(), 0);
+  Eigen::AlignedBox3d box;
+  box.setEmpty();
+  while (true) {
+    std::vector<bool> skip(n, false);
+    for (const int v : left_out) skip[v] = true;
+    bool empty = false;
+    const Eigen::AlignedBox3d part = IntersectCones(views, outside, skip, &empty);
+    if (!empty) box.extend(part);
+    // The next combination, in lexicographic order.
+    int i = max_misses - 1;
+    while (i >= 0 && left_out[i] == n - max_misses + i) --i;
+    if (i < 0) break;
+    ++left_out[i];
+    for (int j = i + 1; j < max_misses; ++j) left_out[j] = left_out[j - 1] + 1;
+  }
+  if (box.isEmpty()) {
+    throw std::invalid_argument("hull is empty: no " + std::to_string(n - max_misses) + " of the " +
+                                std::to_string(n) + " silhouette cones share a volume");
   }
   return box;
 }
@@ -738,8 +797,9 @@ Eigen::AlignedBox3d ShrinkToHull(const std::vector<View>& views, Eigen::AlignedB
     }
     if (hi[0] < 0) {
       throw std::invalid_argument(
-          "hull is empty: the silhouettes' cones share no volume (no region projects "
-          "into every silhouette)");
+          std::string("hull is empty: the silhouettes' cones share no volume (no region "
+                      "projects into every silhouette") +
+          (options.max_misses > 0 ? " but " + std::to_string(options.max_misses) : "") + ")");
     }
     Eigen::AlignedBox3d next(grid.World(lo[0] - 0.5, lo[1] - 0.5, lo[2] - 0.5),
                              grid.World(hi[0] + 0.5, hi[1] + 0.5, hi[2] + 0.5));
@@ -1470,7 +1530,7 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
   if (options.bbox) {
     box = *options.bbox;
   } else {
-    box = IntersectCones(views, options.outside);
+    box = IntersectConesAllowingMisses(views, options.outside, options.max_misses);
     box = ShrinkToHull(views, box, options, num_threads);
     result.volume_from_silhouettes = true;
   }
@@ -1519,6 +1579,7 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
             << VectorText(result.working_volume.min()) << " to "
             << VectorText(result.working_volume.max()) << " (" << n[0] << " x " << n[1]
             << " x " << n[2] << " voxels) projects into every silhouette";
+    if (options.max_misses > 0) message << " but " << options.max_misses;
     throw std::invalid_argument(message.str());
   }
 

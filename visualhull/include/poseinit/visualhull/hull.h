@@ -60,7 +60,7 @@ struct HullOptions {
   /// With OutsidePolicy::kOccupied: a voxel is occupied only if its centre
   /// projects inside the images of at least this many views (>= 1; and at
   /// most the number of views). Ignored with kEmpty, where every view must
-  /// see it.
+  /// see it (but max_misses).
   int min_views = 2;
   /// A voxel is kept when at most this many views reject it (see it as
   /// background, or, with kEmpty, not see it), in [0, 8] and fewer than the
@@ -70,9 +70,9 @@ struct HullOptions {
   int max_misses = 0;
   /// Coarse to fine: the grid is tiled by blocks of 2^block_levels voxels
   /// per side, each tested as a whole and split in eight until decided (a
-  /// block whose voxel centres all project to background in one view is
-  /// empty, one whose centres all project to foreground in every view is
-  /// full); single voxels are tested one by one. 0 tests every voxel on its
+  /// block whose voxel centres all project to background in more than
+  /// max_misses views is empty, one whose centres all project to foreground
+  /// in every view but the ones that rejected it is full); single voxels are tested one by one. 0 tests every voxel on its
   /// own (the reference). In [0, 10]; the result does not depend on it.
   int block_levels = 4;
   /// Threads for every step (std::thread); 0: one per core
@@ -183,11 +183,13 @@ struct HullResult {
 /// `cameras.cameras[i]` (one mask per camera, of the camera's image size;
 /// any non-zero pixel is foreground).
 ///
-/// Occupancy: a voxel is occupied when its centre projects, in every view,
-/// into a foreground pixel, the pixel being the one whose square contains
-/// the projection (Camera::Project, with distortion; pixel (x, y) covers
-/// [x - 0.5, x + 0.5) x [y - 0.5, y + 0.5)). A centre projecting outside
-/// the image or lying behind the camera counts as options.outside says.
+/// Occupancy: a voxel is occupied when its centre projects, in every view
+/// (all but at most options.max_misses), into a foreground pixel, the
+/// pixel being the one whose square contains the projection
+/// (Camera::Project, with distortion; pixel (x, y) covers [x - 0.5, x +
+/// 0.5) x [y - 0.5, y + 0.5)). A centre projecting outside the image or
+/// lying behind the camera counts as options.outside says (a miss with
+/// kEmpty).
 /// The grid has options.resolution voxels along the longest side of the
 /// working volume (or cubes of options.voxel_size), centred on it.
 ///
@@ -208,9 +210,11 @@ struct HullResult {
 /// camera centre, and in front of it; with OutsidePolicy::kOccupied the
 /// sides where the silhouette touches the image border are left open), the
 /// cones intersected as a convex polyhedron (a large box clipped by every
-/// plane) and bounded by a box; (2) that box cut into 32 cells along its
+/// plane) and bounded by a box; with max_misses M, the union of those boxes
+/// over every way of leaving M views out (ways whose cones share no volume
+/// add nothing; at most 5000 ways); (2) that box cut into 32 cells along its
 /// longest side and carved conservatively (a cell survives unless its cube
-/// is rejected by some view), the box shrunk to the surviving cells, and
+/// is rejected by more than max_misses views), the box shrunk to the surviving cells, and
 /// this repeated with 64 cells until a pass gains less than about three
 /// cells. The result contains every voxel centre that can be occupied.
 ///
@@ -240,7 +244,9 @@ struct HullResult {
 /// number of cameras; a camera fails Camera::Check(); a mask is empty (0 by
 /// 0: a camera without its image), inconsistent, or of another size than its
 /// camera's image (both sizes given); a silhouette has no foreground pixel;
-/// min_views exceeds the number of views (kOccupied); the cones do not bound
+/// min_views exceeds the number of views (kOccupied); max_misses is not
+/// under the number of views, or leaves more than 5000 ways of leaving
+/// views out (give a bbox); the cones do not bound
 /// a volume (one view, or views all nearly parallel: give a bbox); the grid
 /// would exceed 2^31 voxels; and "hull is empty" when the silhouettes share
 /// no volume (naming the first view whose cone misses the others') or no
