@@ -123,7 +123,9 @@ struct LabelConfidence {
   /// one found against the torso's midline; negative when neither was found.
   double hands_side_margin = -1.0;
   double feet_side_margin = -1.0;
-  /// FacingEstimate::agreement when the facing was estimated (1 when given).
+  /// FacingEstimate::agreement when the facing was estimated (1 when given):
+  /// the feet's, also when the knees overruled them (facing_source "knees")
+  /// or the hips did ("hips"); read it with facing_source.
   double facing_agreement = 0.0;
 };
 
