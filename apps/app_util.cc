@@ -18,6 +18,20 @@ WeightedTree LoadPattern(const std::string& spec, double height) {
   return ReadTreeJson(spec);
 }
 
+void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull) {
+  app->add_option("--fill-holes", hull->fill_holes_area,
+                  "fill holes of at most this many pixels in each silhouette (background "
+                  "not connected to the image border: segmentation noise) before carving; "
+                  "0: none")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  app->add_option("--max-misses", hull->max_misses,
+                  "keep a voxel that at most this many views reject (0: the visual hull; 1 "
+                  "survives a limb tip one silhouette missed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+}
+
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text) {
   const std::string message = option + ": '" + text + "' is not three numbers x,y,z";
   Eigen::Vector3d v;

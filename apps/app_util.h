@@ -1,10 +1,12 @@
 // Copyright poseinit authors. Small helpers shared by the subcommands.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <string>
 
 #include "poseinit/core/weighted_tree.h"
+#include "poseinit/visualhull/hull.h"
 
 namespace poseinit {
 
@@ -15,6 +17,11 @@ WeightedTree LoadPattern(const std::string& spec, double height);
 /// Parses "x,y,z" into three finite numbers; throws std::invalid_argument
 /// naming `option` otherwise.
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text);
+
+/// The hull options that mend the silhouettes' segmentation noise, shared
+/// by hull, label and evaluate: --fill-holes (HullOptions::fill_holes_area)
+/// and --max-misses (HullOptions::max_misses).
+void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull);
 
 /// Writes `text` to `path` ("-" for stdout); throws naming the path when
 /// the file cannot be written.

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "app_util.h"
 #include "commands.h"
 #include "poseinit/pipeline/evaluate.h"
 #include "poseinit/pipeline/score.h"
@@ -85,16 +86,7 @@ int RunEvaluate(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--resolution", resolutions, "voxel resolutions of the hull, a list")
       ->capture_default_str();
-  app.add_option("--fill-holes", options.label.hull.fill_holes_area,
-                 "fill holes of at most this many pixels in each silhouette before carving "
-                 "(0: none)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
-  app.add_option("--max-misses", options.label.hull.max_misses,
-                 "keep a voxel that at most this many views reject (0: the visual hull; 1 "
-                 "survives a limb tip one silhouette missed)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 8));
+  AddSilhouetteNoiseOptions(&app, &options.label.hull);
   app.add_option("--modes", modes,
                  "alignment modes, a list of rooted, rooted-unrooted, unrooted-rooted, unrooted")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "app_util.h"
 #include "commands.h"
 #include "poseinit/visualhull/hull.h"
 #include "poseinit/visualhull/mesh_io.h"
@@ -57,16 +58,7 @@ int RunHull(int argc, char** argv) {
                  "than this, 0..254")
       ->capture_default_str()
       ->check(CLI::Range(0, 254));
-  app.add_option("--fill-holes", options.fill_holes_area,
-                 "fill holes of at most this many pixels in each silhouette (background "
-                 "not connected to the image border: segmentation noise) before carving; 0: none")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
-  app.add_option("--max-misses", options.max_misses,
-                 "keep a voxel that at most this many views reject (0: the visual hull; 1 "
-                 "survives a limb tip one silhouette missed)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 8));
+  AddSilhouetteNoiseOptions(&app, &options);
   int dilate = 0;
   int erode = 0;
   app.add_option("--dilate", dilate,

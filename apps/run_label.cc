@@ -66,16 +66,7 @@ void AddCommonOptions(CLI::App* app, CommonOptions* o) {
   app->add_option("--resolution", o->label.hull.resolution,
                   "voxels along the longest side of the hull's working volume")
       ->capture_default_str();
-  app->add_option("--fill-holes", o->label.hull.fill_holes_area,
-                  "fill holes of at most this many pixels in each silhouette before carving "
-                  "(segmentation noise; 0: none)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
-  app->add_option("--max-misses", o->label.hull.max_misses,
-                  "keep a voxel that at most this many views reject (0: the visual hull; 1 "
-                  "survives a limb tip one silhouette missed)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 8));
+  AddSilhouetteNoiseOptions(app, &o->label.hull);
   app->add_option("--hull-max-vertices", o->label.hull.max_vertices,
                   "most vertices of the hull mesh given to the skeleton")
       ->capture_default_str();
