@@ -514,7 +514,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     // off in some clean frames).
     bool across_hips = false;
     {
-      const PartLabel* crotch = find("crotch");
+      const PartLabel* crotch = crotch_label;
       const PartLabel* left_foot = find("left_foot");
       const PartLabel* right_foot = find("right_foot");
       const PartLabel* torso = find("torso");

@@ -306,13 +306,8 @@ LegsFacing FacingFromFeetAndKnees(const FacingEstimate& feet, int num_feet,
   legs.estimate = feet;
   legs.knees_over_feet = feet.found && feet.longest_sole < kShortSole * height &&
                          knees.norm() >= kBentKnees * height && feet.facing.dot(knees) < 0;
-  const Eigen::Vector3d combined =
-      legs.knees_over_feet
-          ? knees
-          : Eigen::Vector3d(
-                (feet.found ? Eigen::Vector3d(feet.facing * kFootReach * height * num_feet)
-                            : Eigen::Vector3d::Zero()) +
-                knees);
+  Eigen::Vector3d combined = knees;
+  if (feet.found && !legs.knees_over_feet) combined += feet.facing * kFootReach * height * num_feet;
   if (combined.norm() > 1e-9 * height) {
     legs.estimate.facing = combined.normalized();
     legs.estimate.found = true;
