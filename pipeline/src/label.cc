@@ -194,6 +194,19 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->timings_ms.push_back({"skeleton", MillisecondsSince(start)});
   start = Clock::now();
   std::vector<SkeletonTree> candidates = SkeletonToTrees(result->skeleton, options.tree);
+  // The top of the shape as a leaf where no leaf reaches it (AddCrownLeaf:
+  // a hand held on the head that took the head's branch). Upright subjects
+  // only: it is the up prior's assumption. Measured on cached skeletons,
+  // 8 views: 89.7 to 91.8% of seeds 1-600 (13 frames right, 1 wrong), 90.2
+  // to 91.5% of seeds 1001-1400 (5 right, none wrong); strong noise (200),
+  // 86.5 to 87.0% (2 right). A leaf whatever the distance gained as much
+  // but moved the head's label on frames that were right (median error
+  // 0.0036 to 0.0098 x height); 0.05 to 0.12 x height beyond the leaves'
+  // radii gained less (91.5 to 90.8%).
+  if (options.up_prior) {
+    const Crown crown = FindCrown(result->skeleton, mesh.vertices, subject.up, subject.height);
+    for (SkeletonTree& candidate : candidates) AddCrownLeaf(crown, subject.height, &candidate);
+  }
   result->timings_ms.push_back({"tree", MillisecondsSince(start)});
   int num_junctions = 0;
   for (const TreeVertex& vertex : candidates.front().tree.Vertices()) {

@@ -144,10 +144,18 @@ std::string LabelsJson(const LabelResult& result, int indent) {
                                   {"input_precondition", result.preparation->input_problem}};
   }
   json["source"] = source;
+  Json added = Json::array();
+  for (const int id : result.tree.added_leaves) {
+    const int index = result.tree.tree.IndexOf(id);
+    if (index >= 0 && result.tree.tree.Vertex(index).position) {
+      added.push_back({{"id", id}, {"position", *result.tree.tree.Vertex(index).position}});
+    }
+  }
   json["candidates"] = {{"count", result.candidate_costs.size()},
                         {"index", result.candidate_index},
                         {"costs", result.candidate_costs},
-                        {"loops_broken", result.tree.num_loops_broken}};
+                        {"loops_broken", result.tree.num_loops_broken},
+                        {"added_leaves", added}};
   json["pattern"] = Json::parse(TreeToJson(result.pattern, -1));
   json["options"] = OptionsJson(result.options);
   return json.dump(indent);

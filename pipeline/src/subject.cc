@@ -260,6 +260,44 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
   return leaves;
 }
 
+Crown FindCrown(const CurveSkeleton& skeleton,
+                const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& mesh_vertices,
+                const Eigen::Vector3d& up, double height) {
+  Crown crown;
+  if (mesh_vertices.rows() == 0) return crown;
+  Eigen::Index top = 0;
+  (mesh_vertices * up.normalized()).maxCoeff(&top);
+  for (size_t s = 0; s < skeleton.mesh_vertices.size() && !crown.found; ++s) {
+    for (const int m : skeleton.mesh_vertices[s]) {
+      if (m != top || s >= skeleton.positions.size() || s >= skeleton.radius.size()) continue;
+      crown.found = true;
+      crown.at = skeleton.positions[s];
+      crown.at_radius = skeleton.radius[s];
+      break;
+    }
+  }
+  if (!crown.found) return crown;
+  crown.point = mesh_vertices.row(top).transpose();
+  const Eigen::Vector3d inward = crown.at - crown.point;
+  const double gap = inward.norm();
+  crown.leaf = crown.point;
+  if (gap > 0) crown.leaf += std::min(0.04 * height, 0.5 * gap) / gap * inward;
+  return crown;
+}
+
+bool AddCrownLeaf(const Crown& crown, double height, SkeletonTree* tree) {
+  if (!crown.found || tree->tree.NumEdges() == 0) return false;
+  const std::vector<std::vector<TreeNeighbor>> adjacency = tree->tree.Adjacency();
+  for (int i = 0; i < tree->tree.NumVertices(); ++i) {
+    const TreeVertex& vertex = tree->tree.Vertex(i);
+    if (adjacency[i].size() != 1 || !vertex.position) continue;
+    const double radius = i < static_cast<int>(tree->radius.size()) ? tree->radius[i] : 0.0;
+    if ((ToEigen(*vertex.position) - crown.point).norm() <= radius + 0.03 * height) return false;
+  }
+  *tree = WithLeafAt(*tree, crown.at, crown.at_radius, crown.leaf, 0.0);
+  return true;
+}
+
 Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, double cut_distance) {
   const std::vector<Eigen::Vector3d> path = PathPolyline(tree, head, torso, "HeadPosition");
   const TreeVertex& vertex = tree.tree.Vertex(head);

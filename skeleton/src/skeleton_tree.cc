@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -504,6 +505,120 @@ std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
     throw std::logic_error("skeleton tree: no way of breaking the loops gave a tree");
   }
   return candidates;
+}
+
+SkeletonTree WithLeafAt(const SkeletonTree& tree, const Eigen::Vector3d& at, double at_radius,
+                        const Eigen::Vector3d& leaf, double leaf_radius) {
+  if (tree.tree.NumEdges() == 0) {
+    throw std::invalid_argument("skeleton tree: no edge to attach a leaf to");
+  }
+  if (tree.polylines.size() != static_cast<size_t>(tree.tree.NumEdges()) ||
+      tree.radius.size() != static_cast<size_t>(tree.tree.NumVertices())) {
+    throw std::invalid_argument("skeleton tree: " + std::to_string(tree.polylines.size()) +
+                                " polylines and " + std::to_string(tree.radius.size()) +
+                                " radii for a tree of " + std::to_string(tree.tree.NumEdges()) +
+                                " edges and " + std::to_string(tree.tree.NumVertices()) +
+                                " vertices");
+  }
+  if (!at.allFinite() || !leaf.allFinite() || !std::isfinite(at_radius) ||
+      !std::isfinite(leaf_radius)) {
+    throw std::invalid_argument("skeleton tree: a non-finite point or radius for a new leaf");
+  }
+  // The nearest polyline point: edge `best_edge`, point `best_point`.
+  int best_edge = 0;
+  size_t best_point = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t e = 0; e < tree.polylines.size(); ++e) {
+    for (size_t k = 0; k < tree.polylines[e].size(); ++k) {
+      const double d = (tree.polylines[e][k] - at).squaredNorm();
+      if (d < best) {
+        best = d;
+        best_edge = static_cast<int>(e);
+        best_point = k;
+      }
+    }
+  }
+  int max_id = 0;
+  for (const TreeVertex& v : tree.tree.Vertices()) max_id = std::max(max_id, v.id);
+  const auto add_vertex = [](SkeletonTree& t, int id, const std::string& label,
+                             const Eigen::Vector3d& p, double radius) {
+    t.tree.AddVertex(id, label, std::array<double, 3>{p.x(), p.y(), p.z()});
+    t.radius.push_back(radius);
+  };
+  const auto length = [](const std::vector<Eigen::Vector3d>& polyline) {
+    double sum = 0;
+    for (size_t k = 1; k < polyline.size(); ++k) sum += (polyline[k] - polyline[k - 1]).norm();
+    return sum;
+  };
+  const std::vector<Eigen::Vector3d>& split = tree.polylines[best_edge];
+  const TreeEdge& split_edge = tree.tree.Edge(best_edge);
+  const bool at_vertex = best_point == 0 || best_point + 1 == split.size();
+  SkeletonTree result;
+  result.num_loops_broken = tree.num_loops_broken;
+  result.cuts = tree.cuts;
+  result.added_leaves = tree.added_leaves;
+  std::vector<int> degree(tree.tree.NumVertices(), 0);
+  for (const TreeEdge& edge : tree.tree.Edges()) {
+    ++degree[tree.tree.IndexOf(edge.u)];
+    ++degree[tree.tree.IndexOf(edge.v)];
+  }
+  int attach_id = -1;
+  if (at_vertex) attach_id = best_point == 0 ? split_edge.u : split_edge.v;
+  // Nearest to a leaf: that leaf's edge goes on to the new leaf instead.
+  const bool extend = at_vertex && degree[tree.tree.IndexOf(attach_id)] == 1;
+  for (int i = 0; i < tree.tree.NumVertices(); ++i) {
+    TreeVertex vertex = tree.tree.Vertex(i);
+    double radius = tree.radius[i];
+    if (vertex.id == attach_id) {
+      if (extend) {
+        vertex.position = std::array<double, 3>{leaf.x(), leaf.y(), leaf.z()};
+        radius = leaf_radius;
+      } else {
+        vertex.label = "junction";
+      }
+    }
+    result.tree.AddVertex(vertex.id, vertex.label, vertex.position);
+    result.radius.push_back(radius);
+  }
+  for (int e = 0; e < tree.tree.NumEdges(); ++e) {
+    if (e == best_edge && !at_vertex) continue;
+    const TreeEdge& edge = tree.tree.Edge(e);
+    std::vector<Eigen::Vector3d> polyline = tree.polylines[e];
+    double weight = edge.weight;
+    if (extend && e == best_edge) {
+      const Eigen::Vector3d end = best_point == 0 ? polyline.front() : polyline.back();
+      weight += (leaf - end).norm();
+      if (best_point == 0) {
+        polyline.insert(polyline.begin(), leaf);
+      } else {
+        polyline.push_back(leaf);
+      }
+    }
+    result.tree.AddEdge(edge.u, edge.v, weight);
+    result.polylines.push_back(std::move(polyline));
+  }
+  if (extend) {
+    result.added_leaves.push_back(attach_id);
+    return result;
+  }
+  int next_id = max_id + 1;
+  if (!at_vertex) {
+    attach_id = next_id++;
+    add_vertex(result, attach_id, "junction", split[best_point], at_radius);
+    std::vector<Eigen::Vector3d> first(split.begin(), split.begin() + best_point + 1);
+    std::vector<Eigen::Vector3d> second(split.begin() + best_point, split.end());
+    result.tree.AddEdge(split_edge.u, attach_id, length(first));
+    result.polylines.push_back(std::move(first));
+    result.tree.AddEdge(attach_id, split_edge.v, length(second));
+    result.polylines.push_back(std::move(second));
+  }
+  const Eigen::Vector3d& attach_point = split[best_point];
+  const int leaf_id = next_id;
+  add_vertex(result, leaf_id, "leaf", leaf, leaf_radius);
+  result.tree.AddEdge(attach_id, leaf_id, (leaf - attach_point).norm());
+  result.polylines.push_back({attach_point, leaf});
+  result.added_leaves.push_back(leaf_id);
+  return result;
 }
 
 }  // namespace poseinit

@@ -4,6 +4,7 @@
 // with the scoring of issue 7 (within 0.1 of the height, left and right).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "poseinit/core/alignment_check.h"
 #include "poseinit/core/body_model.h"
@@ -269,6 +272,61 @@ TEST(LabelTest, ToesLostFromTheSilhouettesLeaveTheFacingToTheKnees) {
       << result.subject.facing.transpose();
   const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
   EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+}
+
+TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
+  // Generated subject 39 of `evaluate` (an adult, 1.64 m): the left hand
+  // held on the back of the head. The flow runs the skeleton from the neck
+  // into the hand and gives the head no branch; without the crown's leaf
+  // the head's label went to the hand (0.17 x height from the head) and
+  // the left hand was not found.
+  const uint32_t seed = 39;
+  const RandomShape shape = RandomBodyShape(seed);
+  SyntheticHumanOptions human_options;
+  human_options.height = shape.suggested_height;
+  const SyntheticHuman human =
+      MakeSyntheticHuman(RandomPose(seed, shape.shape), shape.shape, human_options);
+  const GroundTruth truth = TruthOf(human);
+  RigOptions rig;  // evaluate's ring, scaled to the subject's height
+  const double scale = human.height / 1.75;
+  rig.cameras = 8;
+  rig.radius *= scale;
+  rig.height *= scale;
+  rig.target *= scale;
+  SilhouetteSet views;
+  views.cameras = MakeRing(rig);
+  views.masks = RenderSilhouettes(human.mesh, views.cameras);
+  const LabelResult result = LabelSilhouettes(views, "hand on the head", LabelOptions());
+  ExpectConsistent(result);
+  const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
+  EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+  const PartLabel* head = result.Find("head");
+  ASSERT_NE(head, nullptr);
+  ASSERT_TRUE(head->found);
+  // CGAL's skeleton depends on memory layout: where this run's gave the
+  // head a leaf that reaches the crown, only the labelling is checked.
+  const double measured = ExtentAlong(result.skeleton_mesh.vertices, human.up);
+  const Crown crown = FindCrown(result.skeleton, result.skeleton_mesh.vertices, human.up, measured);
+  bool reached = true;
+  for (SkeletonTree& tree : SkeletonToTrees(result.skeleton, LabelOptions().tree)) {
+    reached &= !AddCrownLeaf(crown, measured, &tree);
+  }
+  const std::vector<int>& added = result.tree.added_leaves;
+  if (reached) {
+    std::cout << "note: this skeleton has a leaf at the crown; the crown's leaf is not used\n";
+    EXPECT_TRUE(added.empty());
+  } else {
+    EXPECT_NE(std::find(added.begin(), added.end(), head->data_vertex), added.end())
+        << "the head is not on the crown's leaf";
+  }
+  // labels.json names the leaf.
+  const nlohmann::json json = nlohmann::json::parse(LabelsJson(result));
+  ASSERT_EQ(json["candidates"]["added_leaves"].size(), added.size());
+  // Without the up prior (whose upright subject the crown assumes) no leaf
+  // is added.
+  LabelOptions no_prior;
+  no_prior.up_prior = false;
+  EXPECT_TRUE(LabelSilhouettes(views, "no prior", no_prior).tree.added_leaves.empty());
 }
 
 TEST(LabelTest, EmptyHullIsOneClearError) {
@@ -622,6 +680,65 @@ TEST(SubjectTest, FacingAcrossHipsIsSignedByTheLegsAndTheHands) {
   EXPECT_EQ(FacingAcrossHips(tree, 1, 2, 3, 0, {4, 5}, up, 10.0, none), none);
   EXPECT_THROW(FacingAcrossHips(tree, 1, 2, 9, 0, {4, 5}, up, 1.0, none), std::invalid_argument);
   EXPECT_THROW(FacingAcrossHips(tree, 1, 2, 3, 0, {7}, up, 1.0, none), std::invalid_argument);
+}
+
+TEST(SubjectTest, TheCrownGetsALeafOnlyWhereNoLeafReachesIt) {
+  // Height 1, up +Y. A neck junction at (0, 0.8) with a hand's branch to
+  // (0.15, 0.95) (radius 0.03) and the body down to (0, 0.2); the mesh's
+  // highest vertex, (0, 1, 0), collapsed into skeleton vertex 1 at
+  // (0, 0.85), radius 0.1: a head with no leaf of its own.
+  CurveSkeleton skeleton;
+  skeleton.positions = {{0, 0.8, 0}, {0, 0.85, 0}, {0.15, 0.95, 0}, {0, 0.2, 0}};
+  skeleton.radius = {0.12, 0.1, 0.03, 0.05};
+  skeleton.mesh_vertices = {{0}, {2}, {1}, {3}};
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> mesh(4, 3);
+  mesh << 0.1, 0.8, 0, 0.16, 0.97, 0, 0, 1, 0, 0, 0.1, 0;
+  const Eigen::Vector3d up(0, 1, 0);
+  const Crown crown = FindCrown(skeleton, mesh, up, 1.0);
+  ASSERT_TRUE(crown.found);
+  EXPECT_TRUE(crown.point.isApprox(Eigen::Vector3d(0, 1, 0)));
+  EXPECT_TRUE(crown.at.isApprox(Eigen::Vector3d(0, 0.85, 0)));
+  EXPECT_DOUBLE_EQ(crown.at_radius, 0.1);
+  // 0.04 x height inside, towards where the flow took it.
+  EXPECT_TRUE(crown.leaf.isApprox(Eigen::Vector3d(0, 0.96, 0)));
+
+  SkeletonTree tree;
+  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 0.8, 0});
+  tree.tree.AddVertex(1, "leaf", std::array<double, 3>{0.15, 0.95, 0});
+  tree.tree.AddVertex(2, "leaf", std::array<double, 3>{0, 0.2, 0});
+  tree.tree.AddEdge(0, 1, 0.2);
+  tree.tree.AddEdge(0, 2, 0.6);
+  tree.polylines = {{{0, 0.8, 0}, {0, 0.85, 0}, {0.15, 0.95, 0}}, {{0, 0.8, 0}, {0, 0.2, 0}}};
+  tree.radius = {0.12, 0.03, 0.05};
+  // The hand's leaf is 0.16 from the crown, more than its radius + 0.03.
+  SkeletonTree grown = tree;
+  ASSERT_TRUE(AddCrownLeaf(crown, 1.0, &grown));
+  ASSERT_EQ(grown.added_leaves.size(), 1u);
+  const int leaf = grown.tree.IndexOf(grown.added_leaves[0]);
+  ASSERT_GE(leaf, 0);
+  EXPECT_TRUE(ToEigen(*grown.tree.Vertex(leaf).position).isApprox(crown.leaf));
+  EXPECT_TRUE(grown.tree.Check());
+  EXPECT_EQ(grown.tree.NumVertices(), 5);  // a junction at (0, 0.85) and the leaf
+  // A leaf within its radius + 0.03 of the crown reaches it: nothing added.
+  tree.tree = WeightedTree();
+  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 0.8, 0});
+  tree.tree.AddVertex(1, "leaf", std::array<double, 3>{0, 0.93, 0});
+  tree.tree.AddVertex(2, "leaf", std::array<double, 3>{0, 0.2, 0});
+  tree.tree.AddEdge(0, 1, 0.13);
+  tree.tree.AddEdge(0, 2, 0.6);
+  tree.polylines = {{{0, 0.8, 0}, {0, 0.93, 0}}, {{0, 0.8, 0}, {0, 0.2, 0}}};
+  tree.radius = {0.12, 0.05, 0.05};  // 0.07 from the crown, radius 0.05
+  SkeletonTree kept = tree;
+  EXPECT_FALSE(AddCrownLeaf(crown, 1.0, &kept));
+  EXPECT_EQ(kept.tree.NumVertices(), 3);
+  EXPECT_TRUE(kept.added_leaves.empty());
+  // A crown that no skeleton vertex took, or no mesh: not found, nothing.
+  skeleton.mesh_vertices = {{0}, {}, {1}, {3}};
+  EXPECT_FALSE(FindCrown(skeleton, mesh, up, 1.0).found);
+  EXPECT_FALSE(AddCrownLeaf(FindCrown(skeleton, mesh, up, 1.0), 1.0, &kept));
+  EXPECT_FALSE(
+      FindCrown(skeleton, Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>(), up, 1.0)
+          .found);
 }
 
 TEST(SubjectTest, LeavesNearCuts) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace poseinit {
@@ -406,6 +407,109 @@ TEST(SkeletonTreeTest, MalformedSkeletonThrowsNamingTheElement) {
   SkeletonTreeOptions options;
   options.max_candidates = 0;
   EXPECT_THROW(SkeletonToTrees(graph.skeleton, options), std::invalid_argument);
+}
+
+/// A star: a junction at the origin with chains of 4 edges to (0, 2), (-2, 0)
+/// and (2, 0), and one to (0, -3).
+SkeletonTree Star() {
+  GraphBuilder graph;
+  const int centre = graph.Add(0, 0);
+  graph.Chain(centre, 0, 2, 4);
+  graph.Chain(centre, -2, 0, 4);
+  graph.Chain(centre, 2, 0, 4);
+  graph.Chain(centre, 0, -3, 4);
+  const auto trees = SkeletonToTrees(graph.skeleton);
+  EXPECT_EQ(trees.size(), 1u);
+  return trees.front();
+}
+
+/// The id of the vertex at `p` (within 1e-9), or -1.
+int VertexAt(const WeightedTree& tree, const Eigen::Vector3d& p) {
+  for (const TreeVertex& v : tree.Vertices()) {
+    if (v.position && (Eigen::Vector3d((*v.position)[0], (*v.position)[1], (*v.position)[2]) - p)
+                              .norm() < 1e-9) {
+      return v.id;
+    }
+  }
+  return -1;
+}
+
+TEST(SkeletonTreeTest, ALeafInsideAChainSplitsItAtTheNearestPoint) {
+  const SkeletonTree star = Star();
+  // Nearest to (1.05, 0.2): the point (1, 0) of the right arm, its second
+  // of four edges.
+  const SkeletonTree grown = WithLeafAt(star, {1.05, 0.2, 0}, 0.3, {1, 1, 0}, 0.0);
+  std::string why;
+  ASSERT_TRUE(grown.tree.Check(&why)) << why;
+  EXPECT_EQ(grown.tree.NumVertices(), star.tree.NumVertices() + 2);
+  EXPECT_EQ(grown.tree.NumEdges(), star.tree.NumEdges() + 2);
+  ASSERT_EQ(grown.polylines.size(), static_cast<size_t>(grown.tree.NumEdges()));
+  ASSERT_EQ(grown.radius.size(), static_cast<size_t>(grown.tree.NumVertices()));
+  EXPECT_EQ(CountLabel(grown.tree, "leaf"), 5);
+  EXPECT_EQ(CountLabel(grown.tree, "junction"), 2);
+  const int junction = VertexAt(grown.tree, {1, 0, 0});
+  const int leaf = VertexAt(grown.tree, {1, 1, 0});
+  const int arm_end = VertexAt(grown.tree, {2, 0, 0});
+  const int centre = VertexAt(grown.tree, {0, 0, 0});
+  ASSERT_GE(junction, 0);
+  ASSERT_GE(leaf, 0);
+  ASSERT_GE(arm_end, 0);
+  ASSERT_GE(centre, 0);
+  EXPECT_EQ(grown.tree.Vertex(grown.tree.IndexOf(junction)).label, "junction");
+  EXPECT_EQ(grown.tree.Vertex(grown.tree.IndexOf(leaf)).label, "leaf");
+  EXPECT_DOUBLE_EQ(grown.radius[grown.tree.IndexOf(junction)], 0.3);
+  EXPECT_DOUBLE_EQ(grown.radius[grown.tree.IndexOf(leaf)], 0.0);
+  // The arm is split into two edges of length 1 with their polylines; the
+  // new edge is straight, of length 1.
+  for (const auto& [u, v, length] : {std::tuple{centre, junction, 1.0},
+                                     std::tuple{junction, arm_end, 1.0},
+                                     std::tuple{junction, leaf, 1.0}}) {
+    const int e = grown.tree.EdgeIndex(u, v);
+    ASSERT_GE(e, 0) << u << "-" << v;
+    EXPECT_NEAR(grown.tree.Edge(e).weight, length, 1e-12);
+    double along = 0;
+    const auto& polyline = grown.polylines[e];
+    for (size_t k = 1; k < polyline.size(); ++k) along += (polyline[k] - polyline[k - 1]).norm();
+    EXPECT_NEAR(along, length, 1e-12);
+  }
+  // The original tree's other edges and the total length are kept, plus 1.
+  EXPECT_NEAR(grown.tree.TotalWeight(), star.tree.TotalWeight() + 1.0, 1e-12);
+}
+
+TEST(SkeletonTreeTest, ALeafAtAJunctionOrALeafJoinsOrExtendsIt) {
+  const SkeletonTree star = Star();
+  // At the junction: one more arm.
+  const SkeletonTree at_junction = WithLeafAt(star, {0.1, 0.1, 0}, 0.3, {0, 0, 1}, 0.0);
+  ASSERT_TRUE(at_junction.tree.Check());
+  EXPECT_EQ(at_junction.tree.NumVertices(), star.tree.NumVertices() + 1);
+  EXPECT_EQ(CountLabel(at_junction.tree, "leaf"), 5);
+  const int leaf = VertexAt(at_junction.tree, {0, 0, 1});
+  ASSERT_GE(leaf, 0);
+  EXPECT_GE(at_junction.tree.EdgeIndex(VertexAt(at_junction.tree, {0, 0, 0}), leaf), 0);
+  // Nearest to the top arm's end: that arm goes on to the new point.
+  const SkeletonTree extended = WithLeafAt(star, {0, 2.2, 0}, 0.3, {0, 2.5, 0}, 0.05);
+  ASSERT_TRUE(extended.tree.Check());
+  EXPECT_EQ(extended.tree.NumVertices(), star.tree.NumVertices());
+  EXPECT_EQ(CountLabel(extended.tree, "leaf"), 4);
+  EXPECT_EQ(VertexAt(extended.tree, {0, 2, 0}), -1);
+  const int end = VertexAt(extended.tree, {0, 2.5, 0});
+  ASSERT_GE(end, 0);
+  EXPECT_DOUBLE_EQ(extended.radius[extended.tree.IndexOf(end)], 0.05);
+  EXPECT_NEAR(extended.tree.TotalWeight(), star.tree.TotalWeight() + 0.5, 1e-12);
+  const int e = extended.tree.EdgeIndex(VertexAt(extended.tree, {0, 0, 0}), end);
+  ASSERT_GE(e, 0);
+  EXPECT_TRUE(extended.polylines[e].front().isApprox(Eigen::Vector3d(0, 0, 0)) ||
+              extended.polylines[e].back().isApprox(Eigen::Vector3d(0, 0, 0)));
+  EXPECT_TRUE(extended.polylines[e].front().isApprox(Eigen::Vector3d(0, 2.5, 0)) ||
+              extended.polylines[e].back().isApprox(Eigen::Vector3d(0, 2.5, 0)));
+}
+
+TEST(SkeletonTreeTest, ALeafNeedsAnEdgeAndFinitePoints) {
+  EXPECT_THROW(WithLeafAt(SkeletonTree(), {0, 0, 0}, 1, {1, 0, 0}, 0), std::invalid_argument);
+  const SkeletonTree star = Star();
+  const double nan = std::nan("");
+  EXPECT_THROW(WithLeafAt(star, {nan, 0, 0}, 1, {1, 0, 0}, 0), std::invalid_argument);
+  EXPECT_THROW(WithLeafAt(star, {0, 0, 0}, 1, {1, 0, nan}, 0), std::invalid_argument);
 }
 
 }  // namespace

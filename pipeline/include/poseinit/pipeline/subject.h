@@ -93,6 +93,40 @@ Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, doub
 /// loop made, where it touched (a hand held on the head).
 std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance);
 
+/// The crown: the highest mesh vertex along up (the top of the head in an
+/// upright body, unless a hand or an elbow is raised above it), and the
+/// skeleton vertex the flow collapsed it into.
+struct Crown {
+  /// False when the mesh has no vertex or no skeleton vertex took it.
+  bool found = false;
+  /// The mesh vertex.
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  /// Where its leaf goes: 0.04 x height from `point` towards `at`, at most
+  /// half way (about where the skeleton's head leaf lies below the top of
+  /// the head; 0.02 to 0.08 measured alike).
+  Eigen::Vector3d leaf = Eigen::Vector3d::Zero();
+  /// The skeleton vertex's position and local radius.
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+  double at_radius = 0.0;
+};
+Crown FindCrown(const CurveSkeleton& skeleton,
+                const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& mesh_vertices,
+                const Eigen::Vector3d& up, double height);
+
+/// Gives `tree` a leaf at the crown when none of its leaves reaches it: when
+/// every leaf is farther from the crown's point than its own local radius
+/// plus 0.03 x `height`, the crown's leaf is joined to the tree where the
+/// flow took the crown (WithLeafAt, the new leaf's radius 0). A hand held
+/// on the head merges the two in the hull; the flow then often runs the
+/// skeleton from the neck into the hand and leaves the head no branch (or
+/// one that pruning removes as a bump), and the head's label went to the
+/// hand. A head's own leaf lies about one radius below the top of the head
+/// (0.005 x height beyond its radius in the median, 0.02 at the 95th
+/// percentile, on generated subjects), a raised hand's at its end. True
+/// when it added the leaf; false (and `tree` unchanged) otherwise or when
+/// the crown was not found.
+bool AddCrownLeaf(const Crown& crown, double height, SkeletonTree* tree);
+
 /// Where the head's label goes: at its leaf (tree vertex index `head`), or,
 /// when a loop cut made that leaf (within `cut_distance` of a cut: where a
 /// hand held on the head touched it), one leaf radius back along the path

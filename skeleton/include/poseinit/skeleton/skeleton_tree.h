@@ -58,6 +58,9 @@ struct SkeletonTree {
   /// chain, the midpoint of the removed skeleton edges (both their outer
   /// ends became leaves).
   std::vector<Eigen::Vector3d> cuts;
+  /// Ids of the leaves that WithLeafAt added (not of the skeleton), in the
+  /// order added.
+  std::vector<int> added_leaves;
 };
 
 /// Turns a curve skeleton into data trees: prunes spurs that are bumps or
@@ -87,5 +90,19 @@ struct SkeletonTree {
 std::vector<SkeletonTree> SkeletonToTrees(
     const CurveSkeleton& skeleton,
     const SkeletonTreeOptions& options = SkeletonTreeOptions());
+
+/// `tree` with one more leaf, at `leaf` (local radius `leaf_radius`),
+/// joined by a straight edge to the point of the tree's polylines nearest
+/// to `at`: to the junction there, or to a new junction (local radius
+/// `at_radius`) that splits the edge there into two, each with its part of
+/// the polyline; when that point is a leaf, its edge goes on to `leaf`
+/// instead (the leaf moves there, no vertex is added). New vertices take
+/// the ids after the largest; the new leaf's id is appended to
+/// added_leaves; the cuts and the loop count are kept. For an extremity
+/// of the shape that the skeleton does not reach (a head merged with a
+/// hand held on it). Throws std::invalid_argument for a tree without edges
+/// or a non-finite point or radius.
+SkeletonTree WithLeafAt(const SkeletonTree& tree, const Eigen::Vector3d& at, double at_radius,
+                        const Eigen::Vector3d& leaf, double leaf_radius);
 
 }  // namespace poseinit
