@@ -194,20 +194,6 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->timings_ms.push_back({"skeleton", MillisecondsSince(start)});
   start = Clock::now();
   std::vector<SkeletonTree> candidates = SkeletonToTrees(result->skeleton, options.tree);
-  // The top of the shape as a leaf where no leaf reaches it (AddCrownLeaf:
-  // a hand held on the head that took the head's branch). Upright subjects
-  // only: it is the up prior's assumption. Measured on cached skeletons,
-  // 8 views: 89.7 to 91.8% of seeds 1-600 (13 frames right, 1 wrong), 90.2
-  // to 91.5% of seeds 1001-1400 (5 right, none wrong); strong noise (200),
-  // 86.5 to 87.0% (2 right). A leaf whatever the distance gained as much
-  // but moved the head's label on frames that were right (median error
-  // 0.0036 to 0.0098 x height); 0.05 to 0.12 x height beyond the leaves'
-  // radii gained less (91.5 to 90.8%).
-  if (options.up_prior) {
-    const Crown crown = FindCrown(result->skeleton, mesh.vertices, subject.up, subject.height);
-    for (SkeletonTree& candidate : candidates) AddCrownLeaf(crown, subject.height, &candidate);
-  }
-  result->timings_ms.push_back({"tree", MillisecondsSince(start)});
   int num_junctions = 0;
   for (const TreeVertex& vertex : candidates.front().tree.Vertices()) {
     num_junctions += vertex.label == "junction";
@@ -218,6 +204,25 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
         std::to_string(candidates.front().tree.NumVertices()) +
         " end points): the shape is one limb or blob, not a body");
   }
+  // The shape's peaks (its top, and every point at least 0.05 x height
+  // above the lowest pass to higher ground) as leaves where no leaf reaches
+  // them (AddPeakLeaf: a hand held on the head took the head's branch).
+  // Upright subjects only: it is the up prior's assumption. Measured on
+  // cached skeletons, 8 views, success / side-correct: seeds 1-600 89.7 /
+  // 89.0 to 92.7 / 91.8% (the crown alone 91.8 / 91.0%), held out (seeds
+  // 1001-1400) 90.2 / 89.2 to 92.2 / 91.2% (the crown alone 91.5 / 90.5%);
+  // strong noise (200) 86.5 / 82.0 to 87.0 / 83.0%. A leaf at the crown
+  // whatever the distance gained as much as the crown's rule but moved the
+  // head's label on frames that were right (median error 0.0036 to 0.0098
+  // x height); 0.05 to 0.12 x height beyond the leaves' radii gained less;
+  // peaks from 0.1 x height gained a frame less.
+  if (options.up_prior) {
+    for (const ShapePeak& peak : FindPeaks(result->skeleton, mesh.vertices, mesh.faces, subject.up,
+                                           subject.height, 0.05 * subject.height)) {
+      for (SkeletonTree& candidate : candidates) AddPeakLeaf(peak, subject.height, &candidate);
+    }
+  }
+  result->timings_ms.push_back({"tree", MillisecondsSince(start)});
 
   // Alignment: the candidate tree that aligns best (under the up prior).
   start = Clock::now();

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -260,41 +261,98 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
   return leaves;
 }
 
-Crown FindCrown(const CurveSkeleton& skeleton,
-                const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& mesh_vertices,
-                const Eigen::Vector3d& up, double height) {
-  Crown crown;
-  if (mesh_vertices.rows() == 0) return crown;
-  Eigen::Index top = 0;
-  (mesh_vertices * up.normalized()).maxCoeff(&top);
-  for (size_t s = 0; s < skeleton.mesh_vertices.size() && !crown.found; ++s) {
-    for (const int m : skeleton.mesh_vertices[s]) {
-      if (m != top || s >= skeleton.positions.size() || s >= skeleton.radius.size()) continue;
-      crown.found = true;
-      crown.at = skeleton.positions[s];
-      crown.at_radius = skeleton.radius[s];
-      break;
+std::vector<ShapePeak> FindPeaks(
+    const CurveSkeleton& skeleton,
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertices,
+    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
+    double height, double min_prominence) {
+  const int n = static_cast<int>(vertices.rows());
+  std::vector<ShapePeak> peaks;
+  if (n == 0) return peaks;
+  std::vector<std::vector<int>> neighbours(n);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces(f, k);
+      const int b = faces(f, (k + 1) % 3);
+      if (a < 0 || a >= n || b < 0 || b >= n) {
+        throw std::invalid_argument("FindPeaks: face " + std::to_string(f) +
+                                    " has a vertex index outside [0, " + std::to_string(n) +
+                                    ")");
+      }
+      neighbours[a].push_back(b);
+      neighbours[b].push_back(a);
     }
   }
-  if (!crown.found) return crown;
-  crown.point = mesh_vertices.row(top).transpose();
-  const Eigen::Vector3d inward = crown.at - crown.point;
-  const double gap = inward.norm();
-  crown.leaf = crown.point;
-  if (gap > 0) crown.leaf += std::min(0.04 * height, 0.5 * gap) / gap * inward;
-  return crown;
+  // Prominence by a sweep from the top down: each vertex joins the regions
+  // of its neighbours already swept; where two regions meet, the one with
+  // the lower summit ends there, its summit's prominence the drop to here.
+  const Eigen::VectorXd h = vertices * up.normalized();
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&h](int a, int b) { return h[a] > h[b]; });
+  std::vector<int> parent(n, -1);
+  std::vector<int> summit(n, -1);
+  std::vector<double> prominence(n, -1.0);
+  const auto find = [&parent](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const int v : order) {
+    parent[v] = v;
+    summit[v] = v;
+    for (const int w : neighbours[v]) {
+      if (parent[w] < 0) continue;  // not swept yet
+      const int a = find(v);
+      const int b = find(w);
+      if (a == b) continue;
+      const int lower = h[summit[a]] < h[summit[b]] ? a : b;
+      const int higher = lower == a ? b : a;
+      if (summit[lower] != v) prominence[summit[lower]] = h[summit[lower]] - h[v];
+      parent[lower] = higher;
+    }
+  }
+  prominence[order.front()] = h[order.front()] - h[order.back()];
+  std::vector<int> owner(n, -1);
+  for (size_t s = 0; s < skeleton.mesh_vertices.size() && s < skeleton.positions.size() &&
+                     s < skeleton.radius.size();
+       ++s) {
+    for (const int m : skeleton.mesh_vertices[s]) {
+      if (m >= 0 && m < n) owner[m] = static_cast<int>(s);
+    }
+  }
+  for (int v = 0; v < n; ++v) {
+    if (owner[v] < 0 || (v != order.front() && prominence[v] < min_prominence)) continue;
+    ShapePeak peak;
+    peak.point = vertices.row(v).transpose();
+    peak.prominence = prominence[v];
+    peak.at = skeleton.positions[owner[v]];
+    peak.at_radius = skeleton.radius[owner[v]];
+    const Eigen::Vector3d inward = peak.at - peak.point;
+    const double gap = inward.norm();
+    peak.leaf = peak.point;
+    if (gap > 0) peak.leaf += std::min(kPeakInset * height, 0.5 * gap) / gap * inward;
+    peaks.push_back(peak);
+  }
+  std::stable_sort(peaks.begin(), peaks.end(), [](const ShapePeak& a, const ShapePeak& b) {
+    return a.prominence > b.prominence;
+  });
+  return peaks;
 }
 
-bool AddCrownLeaf(const Crown& crown, double height, SkeletonTree* tree) {
-  if (!crown.found || tree->tree.NumEdges() == 0) return false;
+bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree) {
+  if (tree->tree.NumEdges() == 0) return false;
   const std::vector<std::vector<TreeNeighbor>> adjacency = tree->tree.Adjacency();
+  const std::set<int> added(tree->added_leaves.begin(), tree->added_leaves.end());
   for (int i = 0; i < tree->tree.NumVertices(); ++i) {
     const TreeVertex& vertex = tree->tree.Vertex(i);
     if (adjacency[i].size() != 1 || !vertex.position) continue;
-    const double radius = i < static_cast<int>(tree->radius.size()) ? tree->radius[i] : 0.0;
-    if ((ToEigen(*vertex.position) - crown.point).norm() <= radius + 0.03 * height) return false;
+    // A leaf reaches as far as its ball; one added for a peak, as far as
+    // its peak (kPeakInset).
+    double reach = i < static_cast<int>(tree->radius.size()) ? tree->radius[i] : 0.0;
+    if (added.count(vertex.id)) reach = std::max(reach, kPeakInset * height);
+    if ((ToEigen(*vertex.position) - peak.point).norm() <= reach + 0.03 * height) return false;
   }
-  *tree = WithLeafAt(*tree, crown.at, crown.at_radius, crown.leaf, 0.0);
+  *tree = WithLeafAt(*tree, peak.at, peak.at_radius, peak.leaf, 0.0);
   return true;
 }
 

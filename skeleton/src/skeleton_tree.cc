@@ -509,16 +509,23 @@ std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
 
 SkeletonTree WithLeafAt(const SkeletonTree& tree, const Eigen::Vector3d& at, double at_radius,
                         const Eigen::Vector3d& leaf, double leaf_radius) {
-  if (tree.tree.NumEdges() == 0) {
+  const WeightedTree& data = tree.tree;
+  if (data.NumEdges() == 0) {
     throw std::invalid_argument("skeleton tree: no edge to attach a leaf to");
   }
-  if (tree.polylines.size() != static_cast<size_t>(tree.tree.NumEdges()) ||
-      tree.radius.size() != static_cast<size_t>(tree.tree.NumVertices())) {
+  if (tree.polylines.size() != static_cast<size_t>(data.NumEdges()) ||
+      tree.radius.size() != static_cast<size_t>(data.NumVertices())) {
     throw std::invalid_argument("skeleton tree: " + std::to_string(tree.polylines.size()) +
                                 " polylines and " + std::to_string(tree.radius.size()) +
-                                " radii for a tree of " + std::to_string(tree.tree.NumEdges()) +
-                                " edges and " + std::to_string(tree.tree.NumVertices()) +
+                                " radii for a tree of " + std::to_string(data.NumEdges()) +
+                                " edges and " + std::to_string(data.NumVertices()) +
                                 " vertices");
+  }
+  for (size_t e = 0; e < tree.polylines.size(); ++e) {
+    if (tree.polylines[e].size() < 2) {
+      throw std::invalid_argument("skeleton tree: the polyline of edge " + std::to_string(e) +
+                                  " has fewer than two points");
+    }
   }
   if (!at.allFinite() || !leaf.allFinite() || !std::isfinite(at_radius) ||
       !std::isfinite(leaf_radius)) {
@@ -538,83 +545,76 @@ SkeletonTree WithLeafAt(const SkeletonTree& tree, const Eigen::Vector3d& at, dou
       }
     }
   }
-  int max_id = 0;
-  for (const TreeVertex& v : tree.tree.Vertices()) max_id = std::max(max_id, v.id);
-  const auto add_vertex = [](SkeletonTree& t, int id, const std::string& label,
-                             const Eigen::Vector3d& p, double radius) {
-    t.tree.AddVertex(id, label, std::array<double, 3>{p.x(), p.y(), p.z()});
-    t.radius.push_back(radius);
-  };
+  std::vector<int> degree(data.NumVertices(), 0);
+  for (const TreeEdge& edge : data.Edges()) {
+    ++degree[data.IndexOf(edge.u)];
+    ++degree[data.IndexOf(edge.v)];
+  }
+  const TreeEdge& split_edge = data.Edge(best_edge);
+  std::vector<Eigen::Vector3d> split = tree.polylines[best_edge];
+  const int end_id = best_point == 0 ? split_edge.u : split_edge.v;
+  bool at_vertex = best_point == 0 || best_point + 1 == split.size();
+  if (at_vertex && degree[data.IndexOf(end_id)] == 1) {
+    // A leaf stays a leaf: the new one branches off its edge at the next
+    // point in (the middle of the edge when it has no other).
+    if (split.size() == 2) split.insert(split.begin() + 1, 0.5 * (split[0] + split[1]));
+    best_point = best_point == 0 ? 1 : split.size() - 2;
+    at_vertex = false;
+  }
   const auto length = [](const std::vector<Eigen::Vector3d>& polyline) {
     double sum = 0;
     for (size_t k = 1; k < polyline.size(); ++k) sum += (polyline[k] - polyline[k - 1]).norm();
     return sum;
   };
-  const std::vector<Eigen::Vector3d>& split = tree.polylines[best_edge];
-  const TreeEdge& split_edge = tree.tree.Edge(best_edge);
-  const bool at_vertex = best_point == 0 || best_point + 1 == split.size();
   SkeletonTree result;
   result.num_loops_broken = tree.num_loops_broken;
   result.cuts = tree.cuts;
   result.added_leaves = tree.added_leaves;
-  std::vector<int> degree(tree.tree.NumVertices(), 0);
-  for (const TreeEdge& edge : tree.tree.Edges()) {
-    ++degree[tree.tree.IndexOf(edge.u)];
-    ++degree[tree.tree.IndexOf(edge.v)];
-  }
-  int attach_id = -1;
-  if (at_vertex) attach_id = best_point == 0 ? split_edge.u : split_edge.v;
-  // Nearest to a leaf: that leaf's edge goes on to the new leaf instead.
-  const bool extend = at_vertex && degree[tree.tree.IndexOf(attach_id)] == 1;
-  for (int i = 0; i < tree.tree.NumVertices(); ++i) {
-    TreeVertex vertex = tree.tree.Vertex(i);
-    double radius = tree.radius[i];
-    if (vertex.id == attach_id) {
-      if (extend) {
-        vertex.position = std::array<double, 3>{leaf.x(), leaf.y(), leaf.z()};
-        radius = leaf_radius;
-      } else {
-        vertex.label = "junction";
-      }
-    }
+  result.tree.SetRoot(data.Root());
+  for (int i = 0; i < data.NumVertices(); ++i) {
+    TreeVertex vertex = data.Vertex(i);
+    if (at_vertex && vertex.id == end_id) vertex.label = "junction";
     result.tree.AddVertex(vertex.id, vertex.label, vertex.position);
-    result.radius.push_back(radius);
+    result.radius.push_back(tree.radius[i]);
   }
-  for (int e = 0; e < tree.tree.NumEdges(); ++e) {
+  for (int e = 0; e < data.NumEdges(); ++e) {
     if (e == best_edge && !at_vertex) continue;
-    const TreeEdge& edge = tree.tree.Edge(e);
-    std::vector<Eigen::Vector3d> polyline = tree.polylines[e];
-    double weight = edge.weight;
-    if (extend && e == best_edge) {
-      const Eigen::Vector3d end = best_point == 0 ? polyline.front() : polyline.back();
-      weight += (leaf - end).norm();
-      if (best_point == 0) {
-        polyline.insert(polyline.begin(), leaf);
-      } else {
-        polyline.push_back(leaf);
-      }
-    }
-    result.tree.AddEdge(edge.u, edge.v, weight);
-    result.polylines.push_back(std::move(polyline));
+    const TreeEdge& edge = data.Edge(e);
+    result.tree.AddEdge(edge.u, edge.v, edge.weight);
+    result.polylines.push_back(tree.polylines[e]);
   }
-  if (extend) {
-    result.added_leaves.push_back(attach_id);
-    return result;
-  }
+  int max_id = 0;
+  for (const TreeVertex& v : data.Vertices()) max_id = std::max(max_id, v.id);
   int next_id = max_id + 1;
+  const Eigen::Vector3d attach_point = split[best_point];
+  const auto add_vertex = [&result](int id, const std::string& label, const Eigen::Vector3d& p,
+                                    double radius) {
+    result.tree.AddVertex(id, label, std::array<double, 3>{p.x(), p.y(), p.z()});
+    result.radius.push_back(radius);
+  };
+  int attach_id = end_id;
   if (!at_vertex) {
-    attach_id = next_id++;
-    add_vertex(result, attach_id, "junction", split[best_point], at_radius);
+    // The new junction's radius: `at_radius` where the split point is `at`,
+    // else interpolated between the edge's ends by arc length.
     std::vector<Eigen::Vector3d> first(split.begin(), split.begin() + best_point + 1);
     std::vector<Eigen::Vector3d> second(split.begin() + best_point, split.end());
-    result.tree.AddEdge(split_edge.u, attach_id, length(first));
+    const double first_length = length(first);
+    const double second_length = length(second);
+    double radius = at_radius;
+    if ((attach_point - at).norm() > 1e-12 * (1.0 + at.norm())) {
+      const double t = first_length / std::max(first_length + second_length, 1e-300);
+      radius = (1 - t) * tree.radius[data.IndexOf(split_edge.u)] +
+               t * tree.radius[data.IndexOf(split_edge.v)];
+    }
+    attach_id = next_id++;
+    add_vertex(attach_id, "junction", attach_point, radius);
+    result.tree.AddEdge(split_edge.u, attach_id, first_length);
     result.polylines.push_back(std::move(first));
-    result.tree.AddEdge(attach_id, split_edge.v, length(second));
+    result.tree.AddEdge(attach_id, split_edge.v, second_length);
     result.polylines.push_back(std::move(second));
   }
-  const Eigen::Vector3d& attach_point = split[best_point];
   const int leaf_id = next_id;
-  add_vertex(result, leaf_id, "leaf", leaf, leaf_radius);
+  add_vertex(leaf_id, "leaf", leaf, leaf_radius);
   result.tree.AddEdge(attach_id, leaf_id, (leaf - attach_point).norm());
   result.polylines.push_back({attach_point, leaf});
   result.added_leaves.push_back(leaf_id);

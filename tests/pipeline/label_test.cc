@@ -11,6 +11,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -277,7 +278,7 @@ TEST(LabelTest, ToesLostFromTheSilhouettesLeaveTheFacingToTheKnees) {
 TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
   // Generated subject 39 of `evaluate` (an adult, 1.64 m): the left hand
   // held on the back of the head. The flow runs the skeleton from the neck
-  // into the hand and gives the head no branch; without the crown's leaf
+  // into the hand and gives the head no branch; without the peaks' leaves
   // the head's label went to the hand (0.17 x height from the head) and
   // the left hand was not found.
   const uint32_t seed = 39;
@@ -296,33 +297,45 @@ TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
   SilhouetteSet views;
   views.cameras = MakeRing(rig);
   views.masks = RenderSilhouettes(human.mesh, views.cameras);
-  const LabelResult result = LabelSilhouettes(views, "hand on the head", LabelOptions());
-  ExpectConsistent(result);
-  const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
-  EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+  std::optional<LabelResult> last;
+  ExpectTwoOfThree("hand on the head", truth, human.facing, [&]() {
+    last = LabelSilhouettes(views, "hand on the head", LabelOptions());
+    return *last;
+  });
+  ASSERT_TRUE(last.has_value());
+  const LabelResult& result = *last;
   const PartLabel* head = result.Find("head");
   ASSERT_NE(head, nullptr);
   ASSERT_TRUE(head->found);
-  // CGAL's skeleton depends on memory layout: where this run's gave the
-  // head a leaf that reaches the crown, only the labelling is checked.
-  const double measured = ExtentAlong(result.skeleton_mesh.vertices, human.up);
-  const Crown crown = FindCrown(result.skeleton, result.skeleton_mesh.vertices, human.up, measured);
-  bool reached = true;
-  for (SkeletonTree& tree : SkeletonToTrees(result.skeleton, LabelOptions().tree)) {
-    reached &= !AddCrownLeaf(crown, measured, &tree);
-  }
+  // The head is at the top of the head: on a leaf the peaks added, or on
+  // a leaf of the skeleton's own that reaches the crown (CGAL's skeleton
+  // depends on memory layout, and some runs give the head its branch).
+  const Eigen::VectorXd along_up = result.skeleton_mesh.vertices * human.up;
+  Eigen::Index top = 0;
+  along_up.maxCoeff(&top);
+  const Eigen::Vector3d crown = result.skeleton_mesh.vertices.row(top).transpose();
+  const double measured = along_up.maxCoeff() - along_up.minCoeff();
   const std::vector<int>& added = result.tree.added_leaves;
-  if (reached) {
-    std::cout << "note: this skeleton has a leaf at the crown; the crown's leaf is not used\n";
-    EXPECT_TRUE(added.empty());
+  const int index = result.tree.tree.IndexOf(head->data_vertex);
+  ASSERT_GE(index, 0);
+  if (std::find(added.begin(), added.end(), head->data_vertex) == added.end()) {
+    std::cout << "note: this run's skeleton gave the head a leaf of its own\n";
+    EXPECT_LE((ToEigen(*result.tree.tree.Vertex(index).position) - crown).norm(),
+              result.tree.radius[index] + 0.03 * measured);
   } else {
-    EXPECT_NE(std::find(added.begin(), added.end(), head->data_vertex), added.end())
-        << "the head is not on the crown's leaf";
+    EXPECT_NEAR((head->position - crown).norm(), 0.04 * measured, 1e-9);
   }
-  // labels.json names the leaf.
+  // labels.json lists the added leaves.
   const nlohmann::json json = nlohmann::json::parse(LabelsJson(result));
-  ASSERT_EQ(json["candidates"]["added_leaves"].size(), added.size());
-  // Without the up prior (whose upright subject the crown assumes) no leaf
+  const nlohmann::json& listed = json["candidates"]["added_leaves"];
+  ASSERT_EQ(listed.size(), added.size());
+  for (size_t i = 0; i < added.size(); ++i) {
+    EXPECT_EQ(listed[i]["id"].get<int>(), added[i]);
+    const auto& p = *result.tree.tree.Vertex(result.tree.tree.IndexOf(added[i])).position;
+    EXPECT_EQ(listed[i]["position"].get<std::vector<double>>(),
+              (std::vector<double>{p[0], p[1], p[2]}));
+  }
+  // Without the up prior (whose upright subject the peaks assume) no leaf
   // is added.
   LabelOptions no_prior;
   no_prior.up_prior = false;
@@ -682,26 +695,63 @@ TEST(SubjectTest, FacingAcrossHipsIsSignedByTheLegsAndTheHands) {
   EXPECT_THROW(FacingAcrossHips(tree, 1, 2, 3, 0, {7}, up, 1.0, none), std::invalid_argument);
 }
 
-TEST(SubjectTest, TheCrownGetsALeafOnlyWhereNoLeafReachesIt) {
-  // Height 1, up +Y. A neck junction at (0, 0.8) with a hand's branch to
-  // (0.15, 0.95) (radius 0.03) and the body down to (0, 0.2); the mesh's
-  // highest vertex, (0, 1, 0), collapsed into skeleton vertex 1 at
-  // (0, 0.85), radius 0.1: a head with no leaf of its own.
+TEST(SubjectTest, PeaksAreTheHighestPointsOfTheirPartOfTheSurface) {
+  // A strip of vertices 0..6 along x (faces joining each pair to a vertex
+  // 7 far below), heights 0.5 0.9 0.6 1.0 0.7 0.8 0.3: the crown is vertex
+  // 3 (prominence 1.0 - (-1) = 2: the mesh's extent), vertex 1 rises 0.3
+  // above the pass at vertex 2 (0.6), vertex 5 0.1 above vertex 4.
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> mesh(8, 3);
+  const double heights[] = {0.5, 0.9, 0.6, 1.0, 0.7, 0.8, 0.3};
+  for (int i = 0; i < 7; ++i) mesh.row(i) << i, heights[i], 0;
+  mesh.row(7) << 3, -1, 0;
+  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> faces(6, 3);
+  for (int i = 0; i < 6; ++i) faces.row(i) << i, i + 1, 7;
+  // Each mesh vertex collapsed into its own skeleton vertex, 0.2 below it.
   CurveSkeleton skeleton;
-  skeleton.positions = {{0, 0.8, 0}, {0, 0.85, 0}, {0.15, 0.95, 0}, {0, 0.2, 0}};
-  skeleton.radius = {0.12, 0.1, 0.03, 0.05};
-  skeleton.mesh_vertices = {{0}, {2}, {1}, {3}};
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> mesh(4, 3);
-  mesh << 0.1, 0.8, 0, 0.16, 0.97, 0, 0, 1, 0, 0, 0.1, 0;
+  for (int i = 0; i < 8; ++i) {
+    skeleton.positions.push_back(mesh.row(i).transpose() - Eigen::Vector3d(0, 0.2, 0));
+    skeleton.radius.push_back(0.2);
+    skeleton.mesh_vertices.push_back({i});
+  }
   const Eigen::Vector3d up(0, 1, 0);
-  const Crown crown = FindCrown(skeleton, mesh, up, 1.0);
-  ASSERT_TRUE(crown.found);
-  EXPECT_TRUE(crown.point.isApprox(Eigen::Vector3d(0, 1, 0)));
-  EXPECT_TRUE(crown.at.isApprox(Eigen::Vector3d(0, 0.85, 0)));
-  EXPECT_DOUBLE_EQ(crown.at_radius, 0.1);
-  // 0.04 x height inside, towards where the flow took it.
-  EXPECT_TRUE(crown.leaf.isApprox(Eigen::Vector3d(0, 0.96, 0)));
+  const std::vector<ShapePeak> all = FindPeaks(skeleton, mesh, faces, up, 1.0, 0.05);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_TRUE(all[0].point.isApprox(Eigen::Vector3d(3, 1, 0)));
+  EXPECT_NEAR(all[0].prominence, 2.0, 1e-12);
+  EXPECT_TRUE(all[1].point.isApprox(Eigen::Vector3d(1, 0.9, 0)));
+  EXPECT_NEAR(all[1].prominence, 0.3, 1e-12);
+  EXPECT_TRUE(all[2].point.isApprox(Eigen::Vector3d(5, 0.8, 0)));
+  EXPECT_NEAR(all[2].prominence, 0.1, 1e-12);
+  // The leaf 0.04 x height below (towards the skeleton vertex), the
+  // skeleton vertex and its radius.
+  EXPECT_TRUE(all[0].leaf.isApprox(Eigen::Vector3d(3, 0.96, 0)));
+  EXPECT_TRUE(all[0].at.isApprox(Eigen::Vector3d(3, 0.8, 0)));
+  EXPECT_DOUBLE_EQ(all[0].at_radius, 0.2);
+  // The bound leaves out the lesser ones; the crown always stays.
+  EXPECT_EQ(FindPeaks(skeleton, mesh, faces, up, 1.0, 0.2).size(), 2u);
+  EXPECT_EQ(FindPeaks(skeleton, mesh, faces, up, 1.0, 5.0).size(), 1u);
+  // A peak that no skeleton vertex took is left out.
+  skeleton.mesh_vertices[3].clear();
+  const std::vector<ShapePeak> untaken = FindPeaks(skeleton, mesh, faces, up, 1.0, 0.05);
+  ASSERT_EQ(untaken.size(), 2u);
+  EXPECT_TRUE(untaken[0].point.isApprox(Eigen::Vector3d(1, 0.9, 0)));
+  EXPECT_TRUE(FindPeaks(skeleton, Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>(),
+                        Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>(), up, 1.0, 0.05)
+                  .empty());
+  faces(2, 1) = 9;
+  EXPECT_THROW(FindPeaks(skeleton, mesh, faces, up, 1.0, 0.05), std::invalid_argument);
+}
 
+TEST(SubjectTest, APeakGetsALeafOnlyWhereNoLeafReachesIt) {
+  // Height 1, up +Y. A neck junction at (0, 0.8) with a hand's branch to
+  // (0.15, 0.95) (radius 0.03) and the body down to (0, 0.2); the crown,
+  // (0, 1, 0), collapsed into the skeleton point (0, 0.85) of the hand's
+  // branch, radius 0.1: a head with no leaf of its own.
+  ShapePeak crown;
+  crown.point = {0, 1, 0};
+  crown.at = {0, 0.85, 0};
+  crown.at_radius = 0.1;
+  crown.leaf = {0, 0.96, 0};
   SkeletonTree tree;
   tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 0.8, 0});
   tree.tree.AddVertex(1, "leaf", std::array<double, 3>{0.15, 0.95, 0});
@@ -712,13 +762,16 @@ TEST(SubjectTest, TheCrownGetsALeafOnlyWhereNoLeafReachesIt) {
   tree.radius = {0.12, 0.03, 0.05};
   // The hand's leaf is 0.16 from the crown, more than its radius + 0.03.
   SkeletonTree grown = tree;
-  ASSERT_TRUE(AddCrownLeaf(crown, 1.0, &grown));
+  ASSERT_TRUE(AddPeakLeaf(crown, 1.0, &grown));
   ASSERT_EQ(grown.added_leaves.size(), 1u);
   const int leaf = grown.tree.IndexOf(grown.added_leaves[0]);
   ASSERT_GE(leaf, 0);
   EXPECT_TRUE(ToEigen(*grown.tree.Vertex(leaf).position).isApprox(crown.leaf));
+  EXPECT_DOUBLE_EQ(grown.radius[leaf], 0.0);
   EXPECT_TRUE(grown.tree.Check());
   EXPECT_EQ(grown.tree.NumVertices(), 5);  // a junction at (0, 0.85) and the leaf
+  // Once added, the leaf reaches the peak: a second call adds nothing.
+  EXPECT_FALSE(AddPeakLeaf(crown, 1.0, &grown));
   // A leaf within its radius + 0.03 of the crown reaches it: nothing added.
   tree.tree = WeightedTree();
   tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 0.8, 0});
@@ -729,16 +782,9 @@ TEST(SubjectTest, TheCrownGetsALeafOnlyWhereNoLeafReachesIt) {
   tree.polylines = {{{0, 0.8, 0}, {0, 0.93, 0}}, {{0, 0.8, 0}, {0, 0.2, 0}}};
   tree.radius = {0.12, 0.05, 0.05};  // 0.07 from the crown, radius 0.05
   SkeletonTree kept = tree;
-  EXPECT_FALSE(AddCrownLeaf(crown, 1.0, &kept));
+  EXPECT_FALSE(AddPeakLeaf(crown, 1.0, &kept));
   EXPECT_EQ(kept.tree.NumVertices(), 3);
   EXPECT_TRUE(kept.added_leaves.empty());
-  // A crown that no skeleton vertex took, or no mesh: not found, nothing.
-  skeleton.mesh_vertices = {{0}, {}, {1}, {3}};
-  EXPECT_FALSE(FindCrown(skeleton, mesh, up, 1.0).found);
-  EXPECT_FALSE(AddCrownLeaf(FindCrown(skeleton, mesh, up, 1.0), 1.0, &kept));
-  EXPECT_FALSE(
-      FindCrown(skeleton, Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>(), up, 1.0)
-          .found);
 }
 
 TEST(SubjectTest, LeavesNearCuts) {

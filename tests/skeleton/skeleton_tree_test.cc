@@ -436,9 +436,8 @@ int VertexAt(const WeightedTree& tree, const Eigen::Vector3d& p) {
 
 TEST(SkeletonTreeTest, ALeafInsideAChainSplitsItAtTheNearestPoint) {
   const SkeletonTree star = Star();
-  // Nearest to (1.05, 0.2): the point (1, 0) of the right arm, its second
-  // of four edges.
-  const SkeletonTree grown = WithLeafAt(star, {1.05, 0.2, 0}, 0.3, {1, 1, 0}, 0.0);
+  // At the point (1, 0) of the right arm, after its second of four edges.
+  const SkeletonTree grown = WithLeafAt(star, {1, 0, 0}, 0.3, {1, 1, 0}, 0.0);
   std::string why;
   ASSERT_TRUE(grown.tree.Check(&why)) << why;
   EXPECT_EQ(grown.tree.NumVertices(), star.tree.NumVertices() + 2);
@@ -474,9 +473,23 @@ TEST(SkeletonTreeTest, ALeafInsideAChainSplitsItAtTheNearestPoint) {
   }
   // The original tree's other edges and the total length are kept, plus 1.
   EXPECT_NEAR(grown.tree.TotalWeight(), star.tree.TotalWeight() + 1.0, 1e-12);
+  EXPECT_EQ(grown.added_leaves, std::vector<int>{leaf});
+  // Off the tree (nearest to (1.05, 0.2): the same point), the junction's
+  // radius is the arm's ends' (0.01 each in Star), not the one given.
+  const SkeletonTree off = WithLeafAt(star, {1.05, 0.2, 0}, 0.3, {1, 1, 0}, 0.0);
+  ASSERT_TRUE(off.tree.Check());
+  const int off_junction = VertexAt(off.tree, {1, 0, 0});
+  ASSERT_GE(off_junction, 0);
+  EXPECT_NEAR(off.radius[off.tree.IndexOf(off_junction)], 0.01, 1e-12);
+  // Adding twice appends both ids.
+  const SkeletonTree twice = WithLeafAt(grown, {0, 1, 0}, 0.3, {0.5, 1.5, 0}, 0.0);
+  ASSERT_TRUE(twice.tree.Check());
+  ASSERT_EQ(twice.added_leaves.size(), 2u);
+  EXPECT_EQ(twice.added_leaves[0], leaf);
+  EXPECT_EQ(twice.tree.Vertex(twice.tree.IndexOf(twice.added_leaves[1])).label, "leaf");
 }
 
-TEST(SkeletonTreeTest, ALeafAtAJunctionOrALeafJoinsOrExtendsIt) {
+TEST(SkeletonTreeTest, ALeafAtAJunctionJoinsItAndALeafStaysALeaf) {
   const SkeletonTree star = Star();
   // At the junction: one more arm.
   const SkeletonTree at_junction = WithLeafAt(star, {0.1, 0.1, 0}, 0.3, {0, 0, 1}, 0.0);
@@ -486,22 +499,46 @@ TEST(SkeletonTreeTest, ALeafAtAJunctionOrALeafJoinsOrExtendsIt) {
   const int leaf = VertexAt(at_junction.tree, {0, 0, 1});
   ASSERT_GE(leaf, 0);
   EXPECT_GE(at_junction.tree.EdgeIndex(VertexAt(at_junction.tree, {0, 0, 0}), leaf), 0);
-  // Nearest to the top arm's end: that arm goes on to the new point.
-  const SkeletonTree extended = WithLeafAt(star, {0, 2.2, 0}, 0.3, {0, 2.5, 0}, 0.05);
-  ASSERT_TRUE(extended.tree.Check());
-  EXPECT_EQ(extended.tree.NumVertices(), star.tree.NumVertices());
-  EXPECT_EQ(CountLabel(extended.tree, "leaf"), 4);
-  EXPECT_EQ(VertexAt(extended.tree, {0, 2, 0}), -1);
-  const int end = VertexAt(extended.tree, {0, 2.5, 0});
-  ASSERT_GE(end, 0);
-  EXPECT_DOUBLE_EQ(extended.radius[extended.tree.IndexOf(end)], 0.05);
-  EXPECT_NEAR(extended.tree.TotalWeight(), star.tree.TotalWeight() + 0.5, 1e-12);
-  const int e = extended.tree.EdgeIndex(VertexAt(extended.tree, {0, 0, 0}), end);
-  ASSERT_GE(e, 0);
-  EXPECT_TRUE(extended.polylines[e].front().isApprox(Eigen::Vector3d(0, 0, 0)) ||
-              extended.polylines[e].back().isApprox(Eigen::Vector3d(0, 0, 0)));
-  EXPECT_TRUE(extended.polylines[e].front().isApprox(Eigen::Vector3d(0, 2.5, 0)) ||
-              extended.polylines[e].back().isApprox(Eigen::Vector3d(0, 2.5, 0)));
+  EXPECT_EQ(at_junction.added_leaves, std::vector<int>{leaf});
+  // Nearest to the top arm's end (0, 2): that leaf stays, and the new one
+  // branches off its edge at the next point in, (0, 1.5).
+  const SkeletonTree beside = WithLeafAt(star, {0, 2.2, 0}, 0.3, {0.5, 2, 0}, 0.05);
+  std::string why;
+  ASSERT_TRUE(beside.tree.Check(&why)) << why;
+  EXPECT_EQ(CountLabel(beside.tree, "leaf"), 5);
+  const int top = VertexAt(beside.tree, {0, 2, 0});
+  const int fork = VertexAt(beside.tree, {0, 1.5, 0});
+  const int added = VertexAt(beside.tree, {0.5, 2, 0});
+  ASSERT_GE(top, 0);
+  ASSERT_GE(fork, 0);
+  ASSERT_GE(added, 0);
+  EXPECT_EQ(beside.tree.Vertex(beside.tree.IndexOf(top)).label, "leaf");
+  EXPECT_EQ(beside.tree.Vertex(beside.tree.IndexOf(fork)).label, "junction");
+  EXPECT_GE(beside.tree.EdgeIndex(fork, added), 0);
+  EXPECT_GE(beside.tree.EdgeIndex(fork, top), 0);
+  EXPECT_DOUBLE_EQ(beside.radius[beside.tree.IndexOf(added)], 0.05);
+  EXPECT_DOUBLE_EQ(beside.radius[beside.tree.IndexOf(top)], star.radius[star.tree.IndexOf(
+                                                                  VertexAt(star.tree, {0, 2, 0}))]);
+  EXPECT_EQ(beside.added_leaves, std::vector<int>{added});
+  // A tree of one edge of two points: the leaf branches off its middle;
+  // the root is kept.
+  SkeletonTree bar;
+  bar.tree.AddVertex(3, "leaf", std::array<double, 3>{0, 0, 0});
+  bar.tree.AddVertex(8, "leaf", std::array<double, 3>{2, 0, 0});
+  bar.tree.AddEdge(3, 8, 2.0);
+  bar.tree.SetRoot(8);
+  bar.polylines = {{{0, 0, 0}, {2, 0, 0}}};
+  bar.radius = {0.1, 0.3};
+  const SkeletonTree forked = WithLeafAt(bar, {2.5, 0, 0}, 1.0, {1, 1, 0}, 0.0);
+  ASSERT_TRUE(forked.tree.Check(&why)) << why;
+  EXPECT_EQ(forked.tree.NumVertices(), 4);
+  EXPECT_EQ(CountLabel(forked.tree, "leaf"), 3);
+  const int middle = VertexAt(forked.tree, {1, 0, 0});
+  ASSERT_GE(middle, 0);
+  EXPECT_NEAR(forked.radius[forked.tree.IndexOf(middle)], 0.2, 1e-12);  // interpolated
+  EXPECT_NEAR(forked.tree.TotalWeight(), 3.0, 1e-12);
+  ASSERT_TRUE(forked.tree.Root().has_value());
+  EXPECT_EQ(*forked.tree.Root(), 8);
 }
 
 TEST(SkeletonTreeTest, ALeafNeedsAnEdgeAndFinitePoints) {
@@ -510,6 +547,12 @@ TEST(SkeletonTreeTest, ALeafNeedsAnEdgeAndFinitePoints) {
   const double nan = std::nan("");
   EXPECT_THROW(WithLeafAt(star, {nan, 0, 0}, 1, {1, 0, 0}, 0), std::invalid_argument);
   EXPECT_THROW(WithLeafAt(star, {0, 0, 0}, 1, {1, 0, nan}, 0), std::invalid_argument);
+  SkeletonTree broken = star;
+  broken.polylines[1].resize(1);
+  EXPECT_THROW(WithLeafAt(broken, {0, 0, 0}, 1, {1, 0, 0}, 0), std::invalid_argument);
+  broken = star;
+  broken.radius.pop_back();
+  EXPECT_THROW(WithLeafAt(broken, {0, 0, 0}, 1, {1, 0, 0}, 0), std::invalid_argument);
 }
 
 }  // namespace

@@ -93,15 +93,19 @@ Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, doub
 /// loop made, where it touched (a hand held on the head).
 std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance);
 
-/// The crown: the highest mesh vertex along up (the top of the head in an
-/// upright body, unless a hand or an elbow is raised above it), and the
-/// skeleton vertex the flow collapsed it into.
-struct Crown {
-  /// False when the mesh has no vertex or no skeleton vertex took it.
-  bool found = false;
+/// How far inside a peak its leaf goes, as a fraction of the height.
+constexpr double kPeakInset = 0.04;
+
+/// A peak of the shape along up (FindPeaks), and the skeleton vertex the
+/// flow collapsed it into.
+struct ShapePeak {
   /// The mesh vertex.
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  /// Where its leaf goes: 0.04 x height from `point` towards `at`, at most
+  /// How far one must descend from it, along the mesh's edges, to reach
+  /// higher ground (for the highest vertex, the crown: the mesh's whole
+  /// extent along up). Mesh units.
+  double prominence = 0.0;
+  /// Where its leaf goes: kPeakInset x height from `point` towards `at`, at most
   /// half way (about where the skeleton's head leaf lies below the top of
   /// the head; 0.02 to 0.08 measured alike).
   Eigen::Vector3d leaf = Eigen::Vector3d::Zero();
@@ -109,23 +113,35 @@ struct Crown {
   Eigen::Vector3d at = Eigen::Vector3d::Zero();
   double at_radius = 0.0;
 };
-Crown FindCrown(const CurveSkeleton& skeleton,
-                const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& mesh_vertices,
-                const Eigen::Vector3d& up, double height);
 
-/// Gives `tree` a leaf at the crown when none of its leaves reaches it: when
-/// every leaf is farther from the crown's point than its own local radius
-/// plus 0.03 x `height`, the crown's leaf is joined to the tree where the
-/// flow took the crown (WithLeafAt, the new leaf's radius 0). A hand held
+/// The peaks of a closed mesh along `up`: the vertices that are the
+/// highest of their part of the surface by at least `min_prominence`
+/// (ShapePeak::prominence; the crown always), most prominent first, each
+/// with the skeleton vertex that took it (CurveSkeleton::mesh_vertices; a
+/// peak that none took is left out). In an upright body: the top of the
+/// head, raised hands and elbows, a raised knee. `faces` index the rows of
+/// `vertices`. Throws std::invalid_argument for a face index out of range.
+std::vector<ShapePeak> FindPeaks(
+    const CurveSkeleton& skeleton,
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertices,
+    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
+    double height, double min_prominence);
+
+/// Gives `tree` a leaf at a peak that none of its leaves reaches: when
+/// every leaf is farther from the peak's point than its own local radius
+/// plus 0.03 x `height` (a leaf added for a peak reaches kPeakInset x
+/// height, to its peak), the peak's leaf is joined to the tree where the
+/// flow took the peak (WithLeafAt, the new leaf's radius 0). A hand held
 /// on the head merges the two in the hull; the flow then often runs the
 /// skeleton from the neck into the hand and leaves the head no branch (or
 /// one that pruning removes as a bump), and the head's label went to the
 /// hand. A head's own leaf lies about one radius below the top of the head
 /// (0.005 x height beyond its radius in the median, 0.02 at the 95th
-/// percentile, on generated subjects), a raised hand's at its end. True
-/// when it added the leaf; false (and `tree` unchanged) otherwise or when
-/// the crown was not found.
-bool AddCrownLeaf(const Crown& crown, double height, SkeletonTree* tree);
+/// percentile, on generated subjects), a raised hand's at its end. A
+/// raised elbow whose hand is lower gets a leaf too: a spur that the
+/// alignment may cut, or take for a hand. True when it added the leaf;
+/// false (and `tree` unchanged) otherwise.
+bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree);
 
 /// Where the head's label goes: at its leaf (tree vertex index `head`), or,
 /// when a loop cut made that leaf (within `cut_distance` of a cut: where a

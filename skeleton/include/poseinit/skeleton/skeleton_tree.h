@@ -93,15 +93,18 @@ std::vector<SkeletonTree> SkeletonToTrees(
 
 /// `tree` with one more leaf, at `leaf` (local radius `leaf_radius`),
 /// joined by a straight edge to the point of the tree's polylines nearest
-/// to `at`: to the junction there, or to a new junction (local radius
-/// `at_radius`) that splits the edge there into two, each with its part of
-/// the polyline; when that point is a leaf, its edge goes on to `leaf`
-/// instead (the leaf moves there, no vertex is added). New vertices take
-/// the ids after the largest; the new leaf's id is appended to
-/// added_leaves; the cuts and the loop count are kept. For an extremity
-/// of the shape that the skeleton does not reach (a head merged with a
-/// hand held on it). Throws std::invalid_argument for a tree without edges
-/// or a non-finite point or radius.
+/// to `at`: to the junction there, or to a new junction that splits the
+/// edge there into two, each with its part of the polyline (its radius
+/// `at_radius` when that point is `at`, else interpolated between the
+/// edge's ends). When that point is a leaf, the new leaf branches off the
+/// leaf's edge at its next point (its middle for an edge of two points):
+/// every leaf of `tree` stays a leaf where it was. New vertices take the
+/// ids after the largest; the new leaf's id is appended to added_leaves;
+/// the root, the cuts and the loop count are kept. For an extremity of
+/// the shape that the skeleton does not reach (a head merged with a hand
+/// held on it). Throws std::invalid_argument for a tree without edges,
+/// polylines or radii out of step with the tree (or a polyline of fewer
+/// than two points), or a non-finite point or radius.
 SkeletonTree WithLeafAt(const SkeletonTree& tree, const Eigen::Vector3d& at, double at_radius,
                         const Eigen::Vector3d& leaf, double leaf_radius);
 
