@@ -204,8 +204,8 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
         std::to_string(candidates.front().tree.NumVertices()) +
         " end points): the shape is one limb or blob, not a body");
   }
-  // The shape's peaks (its top, and every point at least 0.05 x height
-  // above the lowest pass to higher ground) as leaves where no leaf reaches
+  // The shape's peaks (its top, and every point from which one must descend
+  // at least 0.05 x height to reach higher ground) as leaves where no leaf reaches
   // them (AddPeakLeaf: a hand held on the head took the head's branch).
   // Upright subjects only: it is the up prior's assumption. Measured on
   // cached skeletons, 8 views, success / side-correct: seeds 1-600 89.7 /

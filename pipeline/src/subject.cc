@@ -290,6 +290,8 @@ std::vector<ShapePeak> FindPeaks(
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&h](int a, int b) { return h[a] > h[b]; });
+  std::vector<int> rank(n);  // place in the sweep: ties in height broken by it
+  for (int i = 0; i < n; ++i) rank[order[i]] = i;
   std::vector<int> parent(n, -1);
   std::vector<int> summit(n, -1);
   std::vector<double> prominence(n, -1.0);
@@ -305,7 +307,7 @@ std::vector<ShapePeak> FindPeaks(
       const int a = find(v);
       const int b = find(w);
       if (a == b) continue;
-      const int lower = h[summit[a]] < h[summit[b]] ? a : b;
+      const int lower = rank[summit[a]] > rank[summit[b]] ? a : b;
       const int higher = lower == a ? b : a;
       if (summit[lower] != v) prominence[summit[lower]] = h[summit[lower]] - h[v];
       parent[lower] = higher;

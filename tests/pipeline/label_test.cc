@@ -323,7 +323,12 @@ TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
     EXPECT_LE((ToEigen(*result.tree.tree.Vertex(index).position) - crown).norm(),
               result.tree.radius[index] + 0.03 * measured);
   } else {
-    EXPECT_NEAR((head->position - crown).norm(), 0.04 * measured, 1e-9);
+    const std::vector<ShapePeak> peaks =
+        FindPeaks(result.skeleton, result.skeleton_mesh.vertices, result.skeleton_mesh.faces,
+                  human.up, measured, 0.05 * measured);
+    ASSERT_FALSE(peaks.empty());
+    EXPECT_TRUE(peaks.front().point.isApprox(crown));
+    EXPECT_TRUE(head->position.isApprox(peaks.front().leaf)) << head->position.transpose();
   }
   // labels.json lists the added leaves.
   const nlohmann::json json = nlohmann::json::parse(LabelsJson(result));
@@ -738,6 +743,22 @@ TEST(SubjectTest, PeaksAreTheHighestPointsOfTheirPartOfTheSurface) {
   EXPECT_TRUE(FindPeaks(skeleton, Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>(),
                         Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>(), up, 1.0, 0.05)
                   .empty());
+  // Two summits of the same height: the crown is one of them, and the
+  // other rises 0.5 above the pass between them.
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> twin(4, 3);
+  twin << 0, 1, 0, 1, 0.5, 0, 2, 1, 0, 1, -1, 0;
+  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> twin_faces(2, 3);
+  twin_faces << 1, 2, 3, 0, 1, 3;  // the pass meets the crown's region last
+  CurveSkeleton twin_skeleton;
+  for (int i = 0; i < 4; ++i) {
+    twin_skeleton.positions.push_back(twin.row(i).transpose());
+    twin_skeleton.radius.push_back(0.1);
+    twin_skeleton.mesh_vertices.push_back({i});
+  }
+  const std::vector<ShapePeak> twins = FindPeaks(twin_skeleton, twin, twin_faces, up, 1.0, 0.05);
+  ASSERT_EQ(twins.size(), 2u);
+  EXPECT_NEAR(twins[0].prominence, 2.0, 1e-12);
+  EXPECT_NEAR(twins[1].prominence, 0.5, 1e-12);
   faces(2, 1) = 9;
   EXPECT_THROW(FindPeaks(skeleton, mesh, faces, up, 1.0, 0.05), std::invalid_argument);
 }

@@ -539,6 +539,28 @@ TEST(SkeletonTreeTest, ALeafAtAJunctionJoinsItAndALeafStaysALeaf) {
   EXPECT_NEAR(forked.tree.TotalWeight(), 3.0, 1e-12);
   ASSERT_TRUE(forked.tree.Root().has_value());
   EXPECT_EQ(*forked.tree.Root(), 8);
+  // Off the tree, a quarter of the way from u (radius 0.1) to v (0.3):
+  // the junction's radius 0.15, and both halves run from u towards v.
+  bar.polylines = {{{0, 0, 0}, {0.5, 0, 0}, {2, 0, 0}}};
+  const SkeletonTree quarter = WithLeafAt(bar, {0.5, 0.5, 0}, 1.0, {0.5, 1, 0}, 0.0);
+  ASSERT_TRUE(quarter.tree.Check(&why)) << why;
+  const int split = VertexAt(quarter.tree, {0.5, 0, 0});
+  ASSERT_GE(split, 0);
+  EXPECT_NEAR(quarter.radius[quarter.tree.IndexOf(split)], 0.15, 1e-12);
+  const int to_u = quarter.tree.EdgeIndex(3, split);
+  const int to_v = quarter.tree.EdgeIndex(split, 8);
+  ASSERT_GE(to_u, 0);
+  ASSERT_GE(to_v, 0);
+  const auto starts_at = [&](int e, int id) {
+    const TreeEdge& edge = quarter.tree.Edge(e);
+    const Eigen::Vector3d& first = quarter.polylines[e].front();
+    const auto& p = *quarter.tree.Vertex(quarter.tree.IndexOf(edge.u)).position;
+    return edge.u == id && first.isApprox(Eigen::Vector3d(p[0], p[1], p[2]));
+  };
+  EXPECT_TRUE(starts_at(to_u, 3));
+  EXPECT_TRUE(starts_at(to_v, split));
+  EXPECT_NEAR(quarter.tree.Edge(to_u).weight, 0.5, 1e-12);
+  EXPECT_NEAR(quarter.tree.Edge(to_v).weight, 1.5, 1e-12);
 }
 
 TEST(SkeletonTreeTest, ALeafNeedsAnEdgeAndFinitePoints) {

@@ -114,8 +114,9 @@ struct ShapePeak {
   double at_radius = 0.0;
 };
 
-/// The peaks of a closed mesh along `up`: the vertices that are the
-/// highest of their part of the surface by at least `min_prominence`
+/// The peaks of a closed mesh of one component along `up` (of a mesh of
+/// several, the tops of the others are left out): the vertices from which
+/// one must descend at least `min_prominence` to reach higher ground
 /// (ShapePeak::prominence; the crown always), most prominent first, each
 /// with the skeleton vertex that took it (CurveSkeleton::mesh_vertices; a
 /// peak that none took is left out). In an upright body: the top of the
