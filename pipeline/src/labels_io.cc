@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -327,15 +328,28 @@ std::string InspectLabelsJson(const std::string& text, const std::string& source
         << vec(subject["up"]) << " (" << subject.value("up_source", std::string()) << ")"
         << ", facing " << vec(subject["facing"]) << " ("
         << subject.value("facing_source", std::string()) << ")\n";
+    // Leaves the peaks added (`label`), and the candidate trees.
+    std::set<int> added;
+    const Json candidates = json.contains("candidates") ? json["candidates"] : Json::object();
+    if (candidates.contains("added_leaves")) {
+      for (const Json& leaf : candidates["added_leaves"]) added.insert(leaf["id"].get<int>());
+    }
     out << "labels:\n";
     for (const auto& [name, label] : require("labels").items()) {
       out << "  " << std::left << std::setw(11) << name << std::right;
       if (label.value("found", false)) {
-        out << " " << vec(label["position"]) << "  data vertex "
-            << label["data_vertex"].get<int>() << "\n";
+        const int vertex = label["data_vertex"].get<int>();
+        out << " " << vec(label["position"]) << "  data vertex " << vertex
+            << (added.count(vertex) ? " (a peak's leaf)" : "") << "\n";
       } else {
         out << " not found\n";
       }
+    }
+    if (candidates.contains("count")) {
+      out << "trees: " << candidates["count"].get<int>() << " candidate(s) ("
+          << candidates.value("loops_broken", 0) << " loop(s) broken), chose "
+          << candidates.value("index", 0) << "; " << added.size()
+          << " leaf(s) added at the shape's peaks\n";
     }
     const Json& c = require("confidence");
     out << "confidence: cost " << std::setprecision(4) << c["cost"].get<double>() << " ("

@@ -111,7 +111,7 @@ TEST_F(LabelCliTest, SilhouetteSetGivesConsistentFiles) {
 
   const RunResult inspect = Run("inspect " + Quoted(out / "labels.json"));
   ASSERT_EQ(inspect.exit_code, 0) << inspect.err;
-  for (const char* text : {"head", "right_foot", "confidence", "timings"}) {
+  for (const char* text : {"head", "right_foot", "trees: ", "confidence", "timings"}) {
     EXPECT_NE(inspect.out.find(text), std::string::npos) << inspect.out;
   }
 }

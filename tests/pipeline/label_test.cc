@@ -330,7 +330,12 @@ TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
     EXPECT_TRUE(peaks.front().point.isApprox(crown));
     EXPECT_TRUE(head->position.isApprox(peaks.front().leaf)) << head->position.transpose();
   }
-  // labels.json lists the added leaves.
+  // labels.json lists the added leaves, and inspect names them.
+  const std::string inspected = InspectLabelsJson(LabelsJson(result), "labels.json");
+  EXPECT_NE(inspected.find("leaf(s) added at the shape's peaks"), std::string::npos) << inspected;
+  if (std::find(added.begin(), added.end(), head->data_vertex) != added.end()) {
+    EXPECT_NE(inspected.find("(a peak's leaf)"), std::string::npos) << inspected;
+  }
   const nlohmann::json json = nlohmann::json::parse(LabelsJson(result));
   const nlohmann::json& listed = json["candidates"]["added_leaves"];
   ASSERT_EQ(listed.size(), added.size());
