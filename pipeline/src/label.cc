@@ -215,7 +215,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // whatever the distance gained as much as the crown's rule but moved the
   // head's label on frames that were right (median error 0.0036 to 0.0098
   // x height); 0.05 to 0.12 x height beyond the leaves' radii gained less;
-  // peaks from 0.1 x height gained a frame less.
+  // peaks from 0.03, 0.07 or 0.1 x height gained a frame less.
   if (options.up_prior) {
     for (const ShapePeak& peak : FindPeaks(result->skeleton, mesh.vertices, mesh.faces, subject.up,
                                            subject.height, 0.05 * subject.height)) {
