@@ -74,6 +74,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 namespace {
 
@@ -139,10 +141,7 @@ void BuildCsr(const WeightedTree& tree, const std::string& source, Csr* csr,
   std::vector<int>& parent = csr->owner;
   parent.resize(std::max(2 * m, n));
   std::iota(parent.begin(), parent.begin() + n, 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  auto find = [&](int x) { return FindRoot(parent, x); };
   for (int e = 0; e < m; ++e) {
     const TreeEdge& edge = tree.Edge(e);
     const int a = lookup(edge.u);

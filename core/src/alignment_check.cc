@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 namespace {
 
@@ -65,14 +67,6 @@ class TreeIndex {
   std::map<std::pair<int, int>, int> edge_;
 };
 
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
 /// The rooted merging kernel of a subtree of a tree after contracting some
 /// of its edges. Vertices and edges are indices into the original tree; a
 /// vertex of the contracted tree (a "blob") is named by the union-find
@@ -115,12 +109,12 @@ Kernel ComputeKernel(const WeightedTree& tree,
   for (int v = 0; v < n; ++v) {
     for (const TreeNeighbor& next : adjacency[v]) {
       if (deleted[next.edge])
-        parent[Find(parent, v)] = Find(parent, next.vertex);
+        parent[FindRoot(parent, v)] = FindRoot(parent, next.vertex);
     }
   }
   kernel.blob.assign(n, -1);
   for (int v = 0; v < n; ++v) {
-    if (in_subtree[v]) kernel.blob[v] = Find(parent, v);
+    if (in_subtree[v]) kernel.blob[v] = FindRoot(parent, v);
   }
 
   // Depth-first over the original vertices of the subtree: a deleted edge

@@ -8,16 +8,10 @@
 #include <unordered_map>
 #include <utility>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 namespace {
-
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
 
 }  // namespace
 
@@ -105,14 +99,14 @@ bool WeightedTree::Check(std::string* why) const {
              .second) {
       return fail(name + " duplicates an earlier edge");
     }
-    const int a = Find(parent, index[edge.u]);
-    const int b = Find(parent, index[edge.v]);
+    const int a = FindRoot(parent, index[edge.u]);
+    const int b = FindRoot(parent, index[edge.v]);
     if (a == b) return fail(name + " closes a cycle");
     parent[a] = b;
   }
-  const int component = Find(parent, 0);
+  const int component = FindRoot(parent, 0);
   for (int i = 1; i < NumVertices(); ++i) {
-    if (Find(parent, i) != component) {
+    if (FindRoot(parent, i) != component) {
       return fail("the graph is disconnected: vertex " +
                   std::to_string(vertices_[i].id) + " is not connected to " +
                   std::to_string(vertices_[0].id));

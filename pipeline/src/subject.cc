@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 
 double ExtentAlong(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points,
@@ -295,10 +297,7 @@ std::vector<ShapePeak> FindPeaks(
   std::vector<int> parent(n, -1);
   std::vector<int> summit(n, -1);
   std::vector<double> prominence(n, -1.0);
-  const auto find = [&parent](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  const auto find = [&parent](int x) { return FindRoot(parent, x); };
   for (const int v : order) {
     parent[v] = v;
     summit[v] = v;

@@ -8,22 +8,15 @@
 #include <utility>
 #include <vector>
 
+#include "poseinit/core/disjoint_sets.h"
 #include "poseinit/skeleton/mcf_skeleton.h"
 
 namespace poseinit {
 namespace {
 
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
 void Unite(std::vector<int>& parent, int a, int b) {
-  a = Find(parent, a);
-  b = Find(parent, b);
+  a = FindRoot(parent, a);
+  b = FindRoot(parent, b);
   if (a != b) parent[std::max(a, b)] = std::min(a, b);
 }
 
@@ -160,7 +153,7 @@ MeshPreconditions CheckSkeletonPreconditions(const SkeletonMeshVertices& vertice
       Unite(parent, id(link[k].first), id(link[k].second));
     }
     int roots = 0;
-    for (int i = 0; i < static_cast<int>(parent.size()); ++i) roots += Find(parent, i) == i;
+    for (int i = 0; i < static_cast<int>(parent.size()); ++i) roots += FindRoot(parent, i) == i;
     if (roots != 1) {
       ++result.num_nonmanifold_vertices;
       if (first_bad_vertex < 0) first_bad_vertex = v;
@@ -179,7 +172,7 @@ MeshPreconditions CheckSkeletonPreconditions(const SkeletonMeshVertices& vertice
     Unite(component, faces(f, 0), faces(f, 1));
     Unite(component, faces(f, 0), faces(f, 2));
   }
-  for (long long v = 0; v < n; ++v) result.num_components += Find(component, v) == v;
+  for (long long v = 0; v < n; ++v) result.num_components += FindRoot(component, v) == v;
   if (result.num_components != 1) {
     return fail(MeshPrecondition::kSeveralComponents,
                 std::to_string(result.num_components) + " connected components");

@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 namespace {
 
@@ -38,14 +40,6 @@ struct Chain {
   int front() const { return vertices.front(); }
   int back() const { return vertices.back(); }
 };
-
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
 
 std::vector<std::vector<Neighbor>> Adjacency(const Graph& graph,
                                              const std::vector<bool>* removed = nullptr) {
@@ -178,8 +172,8 @@ Graph MergeJunctions(const Graph& graph, double factor) {
     if (a == b || adjacency[a].size() < 3 || adjacency[b].size() < 3) continue;
     if (!(chain.length < factor * std::max(graph.radius[a], graph.radius[b]))) continue;
     for (int v : chain.vertices) {
-      const int ra = Find(parent, v);
-      const int rb = Find(parent, a);
+      const int ra = FindRoot(parent, v);
+      const int rb = FindRoot(parent, a);
       if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
     }
     merged_end[a] = merged_end[b] = true;
@@ -191,7 +185,7 @@ Graph MergeJunctions(const Graph& graph, double factor) {
   std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
   std::vector<int> count(n, 0);
   for (int v = 0; v < n; ++v) {
-    const int root = Find(parent, v);
+    const int root = FindRoot(parent, v);
     if (index[root] < 0) {
       index[root] = static_cast<int>(result.positions.size());
       result.positions.push_back(graph.positions[v]);
@@ -380,12 +374,12 @@ std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
     }
     if (!seen.insert({std::min(a, b), std::max(a, b)}).second) continue;
     graph.edges.push_back({a, b});
-    const int ra = Find(parent, a);
-    const int rb = Find(parent, b);
+    const int ra = FindRoot(parent, a);
+    const int rb = FindRoot(parent, b);
     if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
   }
   for (int v = 0; v < n; ++v) {
-    if (Find(parent, v) != 0) {
+    if (FindRoot(parent, v) != 0) {
       throw std::invalid_argument("skeleton tree: the skeleton is not connected (vertex " +
                                   std::to_string(v) + " is not reachable from vertex 0)");
     }
@@ -405,8 +399,8 @@ std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
   std::vector<std::vector<std::pair<int, int>>> tree_adjacency(num_vertices);
   std::vector<int> loop_chains;
   for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
-    const int ra = Find(node_parent, chains[c].front());
-    const int rb = Find(node_parent, chains[c].back());
+    const int ra = FindRoot(node_parent, chains[c].front());
+    const int rb = FindRoot(node_parent, chains[c].back());
     if (ra == rb) {
       loop_chains.push_back(c);
     } else {
@@ -478,8 +472,8 @@ std::vector<SkeletonTree> SkeletonToTrees(const CurveSkeleton& skeleton,
       std::iota(component.begin(), component.end(), 0);
       int num_components = num_left;
       for (const auto& edge : cut.edges) {
-        const int ra = Find(component, edge[0]);
-        const int rb = Find(component, edge[1]);
+        const int ra = FindRoot(component, edge[0]);
+        const int rb = FindRoot(component, edge[1]);
         if (ra != rb) {
           component[std::max(ra, rb)] = std::min(ra, rb);
           --num_components;

@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "poseinit/core/disjoint_sets.h"
 #include "poseinit/visualhull/camera_io.h"
 #include "poseinit/visualhull/mesh_check.h"
 #include "poseinit/visualhull/silhouette_set.h"
@@ -1144,13 +1145,7 @@ int VoxelComponents(const OccupancyGrid& grid, bool largest_only, GridRuns* runs
   for (int64_t r = 0; r < rows; ++r) first_run[r + 1] = first_run[r] + row_runs[r].size();
   std::vector<int64_t> parent(first_run[rows]);
   for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int64_t>(i);
-  auto find = [&parent](int64_t a) {
-    while (parent[a] != a) {
-      parent[a] = parent[parent[a]];
-      a = parent[a];
-    }
-    return a;
-  };
+  auto find = [&parent](int64_t a) { return FindRoot(parent, a); };
   // Runs of two neighbouring rows that overlap share a face.
   auto join = [&](int64_t r, int64_t s) {
     const auto& a = row_runs[r];

@@ -25,6 +25,8 @@
 #include <utility>
 #include <vector>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 namespace {
 
@@ -33,13 +35,7 @@ class UnionFind {
   explicit UnionFind(int n) : parent_(n) {
     std::iota(parent_.begin(), parent_.end(), 0);
   }
-  int Find(int x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
+  int Find(int x) { return FindRoot(parent_, x); }
   void Union(int a, int b) {
     a = Find(a);
     b = Find(b);

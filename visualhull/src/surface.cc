@@ -25,6 +25,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "poseinit/core/disjoint_sets.h"
+
 namespace poseinit {
 namespace {
 
@@ -458,13 +460,7 @@ ScalarGrid OccupancyToField(const OccupancyGrid& occupancy, double blur_sigma) {
 std::vector<int> FaceComponents(const TriangleMesh& mesh, int* num_components) {
   std::vector<int> parent(mesh.NumVertices());
   std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](int v) {
-    while (parent[v] != v) {
-      parent[v] = parent[parent[v]];
-      v = parent[v];
-    }
-    return v;
-  };
+  auto find = [&parent](int v) { return FindRoot(parent, v); };
   for (int f = 0; f < mesh.NumFaces(); ++f) {
     const int r0 = find(mesh.faces(f, 0));
     for (int c = 1; c < 3; ++c) {
