@@ -708,9 +708,9 @@ Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy
   const double margin = 1e-6 * half;
   for (int a = 0; a < 3; ++a) {
     if (box.min()[a] < start.min()[a] + margin || box.max()[a] > start.max()[a] - margin) {
-      const size_t used = static_cast<size_t>(
-          std::count(left_out.begin(), left_out.end(), false) +
-          (left_out.empty() ? static_cast<std::ptrdiff_t>(views.size()) : 0));
+      const size_t used = left_out.empty() ? views.size()
+                                           : static_cast<size_t>(std::count(
+                                                 left_out.begin(), left_out.end(), false));
       throw std::invalid_argument(
           "the silhouettes' cones do not bound a volume (" + std::to_string(used) + " view" +
           (used == 1 ? "" : "s") + (used == 1 ? "" : ", nearly parallel") +
