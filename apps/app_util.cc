@@ -32,6 +32,16 @@ void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull) {
       ->check(CLI::Range(0, 8));
 }
 
+void AddLabelHullOptions(CLI::App* app, HullOptions* hull) {
+  AddSilhouetteNoiseOptions(app, hull);
+  app->add_option("--hull-offset", hull->surface_offset,
+                  "the hull's surface, in voxels outside the outermost occupied voxel "
+                  "centres (0.5: the voxels' faces; 1: half a voxel more, better for "
+                  "eroded, noisy silhouettes)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 4.0));
+}
+
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text) {
   const std::string message = option + ": '" + text + "' is not three numbers x,y,z";
   Eigen::Vector3d v;

@@ -86,7 +86,7 @@ int RunEvaluate(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--resolution", resolutions, "voxel resolutions of the hull, a list")
       ->capture_default_str();
-  AddSilhouetteNoiseOptions(&app, &options.label.hull);
+  AddLabelHullOptions(&app, &options.label.hull);
   app.add_option("--modes", modes,
                  "alignment modes, a list of rooted, rooted-unrooted, unrooted-rooted, unrooted")
       ->capture_default_str();

@@ -66,7 +66,7 @@ void AddCommonOptions(CLI::App* app, CommonOptions* o) {
   app->add_option("--resolution", o->label.hull.resolution,
                   "voxels along the longest side of the hull's working volume")
       ->capture_default_str();
-  AddSilhouetteNoiseOptions(app, &o->label.hull);
+  AddLabelHullOptions(app, &o->label.hull);
   app->add_option("--hull-max-vertices", o->label.hull.max_vertices,
                   "most vertices of the hull mesh given to the skeleton")
       ->capture_default_str();

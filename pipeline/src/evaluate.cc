@@ -1032,6 +1032,8 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
       out << ", voxels kept when at most " << o.label.hull.max_misses
           << " view(s) reject them";
     }
+    out << ", the hull's surface " << o.label.hull.surface_offset
+        << " voxel outside the occupied voxels' centres";
   }
   out << "; " << report.conditions.size() << " condition(s), " << report.frames.size()
       << " frames in " << Fixed(report.wall_s, 1) << " s on " << report.num_workers
@@ -1236,6 +1238,7 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     options["image_size"] = {o.width, o.height};
     options["fill_holes_area"] = o.label.hull.fill_holes_area;
     options["max_misses"] = o.label.hull.max_misses;
+    options["surface_offset"] = o.label.hull.surface_offset;
   } else {
     options["meshes"] = o.meshes_dir;
   }

@@ -119,6 +119,12 @@ Alignment ExchangePatternVertices(Alignment alignment, int a, int b) {
 
 }  // namespace
 
+HullOptions LabelHullOptions() {
+  HullOptions options;
+  options.surface_offset = 0.5;
+  return options;
+}
+
 bool LabelOptions::Check(std::string* why) const {
   const auto fail = [why](const std::string& reason) {
     if (why) *why = reason;

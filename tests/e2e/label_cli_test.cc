@@ -82,6 +82,8 @@ TEST_F(LabelCliTest, SilhouetteSetGivesConsistentFiles) {
                           "timings_ms"}) {
     EXPECT_TRUE(labels.contains(key)) << key;
   }
+  // The label pipeline's hull lies at the voxels' faces (LabelHullOptions).
+  EXPECT_EQ(labels["options"]["hull"]["surface_offset"].get<double>(), 0.5);
   const nlohmann::json& tree = labels["data_tree"];
   const nlohmann::json& map = labels["alignment"]["vertex_map"];
   const nlohmann::json& pattern = labels["pattern"];
@@ -160,6 +162,17 @@ TEST_F(LabelCliTest, FolderWithoutCamerasIsOneLine) {
   fs::create_directories(dir_ / "empty");
   ExpectOneLineError(Run("label " + Quoted(dir_ / "empty") + " --out " + Quoted(dir_ / "r")),
                      "empty", "camera");
+}
+
+TEST_F(LabelCliTest, HullOffsetIsRecorded) {
+  const fs::path base = MakeViews("tpose", "offset");
+  const RunResult run = Run("label " + Quoted(base / "views") + " --hull-offset 1 --no-overlays --out " +
+                            Quoted(dir_ / "offset_1"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json labels = nlohmann::json::parse(Slurp(dir_ / "offset_1" / "labels.json"));
+  EXPECT_EQ(labels["options"]["hull"]["surface_offset"].get<double>(), 1.0);
+  ExpectLabelsMatchTruth(dir_ / "offset_1" / "labels.json",
+                         base / "subject" / "ground_truth.json");
 }
 
 TEST_F(LabelCliTest, MeshThatDoesNotParseIsOneLine) {

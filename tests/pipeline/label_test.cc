@@ -175,6 +175,22 @@ TEST(LabelTest, GivenFacingDecidesTheSides) {
   EXPECT_NEAR(mirrored.subject.left.x(), -1.0, 1e-9);
 }
 
+TEST(LabelTest, TheHullIsCarvedToTheVoxelsFaces) {
+  // HullOptions' defaults but the surface offset (0.5: the occupied voxels'
+  // faces, not half a voxel beyond them).
+  const HullOptions defaults;
+  const HullOptions label = LabelOptions().hull;
+  EXPECT_EQ(defaults.surface_offset, 1.0);
+  EXPECT_EQ(label.surface_offset, 0.5);
+  EXPECT_EQ(label.resolution, defaults.resolution);
+  EXPECT_EQ(label.fill_holes_area, defaults.fill_holes_area);
+  EXPECT_EQ(label.max_misses, defaults.max_misses);
+  EXPECT_EQ(label.max_vertices, defaults.max_vertices);
+  EXPECT_EQ(label.keep_largest_component, defaults.keep_largest_component);
+  std::string why;
+  EXPECT_TRUE(LabelOptions().Check(&why)) << why;
+}
+
 TEST(LabelTest, GivenHeightIsUsedAsIs) {
   const SyntheticHuman human = MakeSyntheticHuman(NamedPose("standing"), BodyShape());
   LabelOptions options;

@@ -273,6 +273,38 @@ TEST(Hull, BoxContainedWithinTenPercentOfItsVolume) {
   EXPECT_NEAR(bounded.mesh_volume, volume, 0.10 * volume);
 }
 
+TEST(Hull, TheSurfaceOffsetDecidesWhetherAOneVoxelGapStaysOpen) {
+  // Two boxes 14 mm apart, carved with 10 mm voxels whose centres fall at
+  // x = 0 and +-10 mm: one column of empty voxels between them (the views
+  // along z see through the gap). At the voxels' faces (0.5, the label
+  // pipeline's hull) the gap stays open; the surfaces meet across it once
+  // they lie more than half a voxel further out (1.5 here).
+  TriangleMesh boxes = MakeBox(Vector3d(-0.2, 0.8, -0.1), Vector3d(-0.007, 1.0, 0.1));
+  const TriangleMesh right = MakeBox(Vector3d(0.007, 0.8, -0.1), Vector3d(0.2, 1.0, 0.1));
+  const int n = boxes.NumVertices();
+  boxes.vertices.conservativeResize(n + right.NumVertices(), 3);
+  boxes.vertices.bottomRows(right.NumVertices()) = right.vertices;
+  boxes.faces.conservativeResize(boxes.NumFaces() + right.NumFaces(), 3);
+  boxes.faces.bottomRows(right.NumFaces()) = right.faces.array() + n;
+  const CameraSet cameras = Ring(8, 0.9, 6.0, 25.0);
+  const std::vector<Mask> masks = RenderSilhouettes(boxes, cameras);
+  HullOptions options;
+  options.voxel_size = 0.01;
+  options.bbox = Eigen::AlignedBox3d(Vector3d(-0.305, 0.7, -0.205), Vector3d(0.305, 1.1, 0.205));
+  options.max_vertices = 0;
+  options.keep_largest_component = false;
+  options.surface_offset = 0.5;
+  const HullResult open = CarveVisualHull(cameras, masks, options);
+  EXPECT_EQ(open.num_components, 2);
+  EXPECT_EQ(AnalyzeMesh(open.mesh).num_components, 2) << AnalyzeMesh(open.mesh).Describe();
+  // At the faces the mesh encloses the carve's own volume.
+  EXPECT_NEAR(open.mesh_volume, open.occupied_volume, 0.05 * open.occupied_volume);
+  options.surface_offset = 1.5;
+  const HullResult bridged = CarveVisualHull(cameras, masks, options);
+  EXPECT_EQ(bridged.num_components, 2);
+  EXPECT_EQ(AnalyzeMesh(bridged.mesh).num_components, 1) << AnalyzeMesh(bridged.mesh).Describe();
+}
+
 TEST(Hull, ShrinksTowardTheShapeAsViewsAreAdded) {
   // 3, 6 and 12 cameras of one ring (each set contains the one before) on a
   // fixed grid: every voxel of a hull is a voxel of the hull with fewer

@@ -24,6 +24,20 @@
 namespace poseinit {
 
 /// Options of the pipeline. Lengths in the input's units.
+/// The hull options the label pipeline starts from: HullOptions' defaults,
+/// with the surface at the faces of the occupied voxels (surface_offset
+/// 0.5) instead of half a voxel beyond them (1, which makes the mesh contain
+/// the subject). The extra half voxel closes one-voxel gaps between an arm
+/// and the body and fattens every limb, and the curve skeleton then merges
+/// arms into the trunk. Measured (8 views, 128^3, clean silhouettes, success
+/// / side-correct): seeds 1-600 92.7 / 91.8% -> 95.5 / 94.7%; held out,
+/// seeds 1001-1400, 92.2 / 91.2% -> 94.0 / 93.2%; mild noise (200) 95.5 ->
+/// 97.0%; 4 and 6 views (200) 49.0 -> 52.0% and 87.5 -> 90.5%. Strong noise
+/// loses (87.0 -> 82.0%, 200): its silhouettes are eroded by 2 pixels and
+/// the thinner limbs fare worse; there 1 is better. 0.75 was in between
+/// (95.2% on seeds 1-600 but 91.8% held out).
+HullOptions LabelHullOptions();
+
 struct LabelOptions {
   /// The pattern: the body model (when `pattern` is unset) scaled to the
   /// subject's height, or a tree whose vertex labels name the body parts
@@ -44,8 +58,10 @@ struct LabelOptions {
   /// (forbidden pairs of the alignment). Without it a T-pose, whose arms
   /// are as long as its legs, can come out upside down.
   bool up_prior = true;
-  /// The visual hull (silhouette input and --via-silhouettes).
-  HullOptions hull;
+  /// The visual hull (silhouette input and --via-silhouettes): HullOptions'
+  /// defaults but the surface at the occupied voxels' faces (see
+  /// LabelHullOptions).
+  HullOptions hull = LabelHullOptions();
   /// Mesh preparation (mesh input): repair a mesh that fails the skeleton's
   /// preconditions, reduce a large one.
   MeshPrepOptions mesh_prep;
