@@ -18,6 +18,10 @@ WeightedTree LoadPattern(const std::string& spec, double height) {
   return ReadTreeJson(spec);
 }
 
+std::string OneLineFailure(const CLI::App* /*app*/, const CLI::Error& error) {
+  return std::string(error.what()) + "\n";
+}
+
 void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull) {
   app->add_option("--fill-holes", hull->fill_holes_area,
                   "fill holes of at most this many pixels in each silhouette (background "

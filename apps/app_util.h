@@ -10,6 +10,16 @@
 
 namespace poseinit {
 
+/// CLI11's failure message in one line (CLI11's own adds "Run with --help
+/// for more information." on a second): the command-line error is one
+/// line, as every other error.
+std::string OneLineFailure(const CLI::App* app, const CLI::Error& error);
+
+/// CLI11_PARSE with OneLineFailure.
+#define POSEINIT_PARSE(app, argc, argv)                   \
+  (app).failure_message(::poseinit::OneLineFailure);      \
+  CLI11_PARSE(app, argc, argv)
+
 /// The pattern named on a command line: "body" (the body model for a
 /// subject `height` tall) or the path of a tree JSON file.
 WeightedTree LoadPattern(const std::string& spec, double height);

@@ -83,7 +83,7 @@ int RunAlign(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--report", report,
                "also print, on stderr, where each pattern vertex went");
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   AlignmentOptions options;
   if (!ParseAlignmentMode(mode_name, &options.mode)) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "app_util.h"
 #include "commands.h"
 #include "poseinit/core/alignment.h"
 #include "poseinit/pipeline/bench_align.h"
@@ -258,6 +259,7 @@ int RunBench(int argc, char** argv) {
       return 2;
     }
   }
+  app.failure_message(OneLineFailure);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -21,7 +21,7 @@ int RunBody(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", out_path, "output file ('-': stdout)")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
   WriteText(out_path, TreeToJson(BodyModel(height)) + "\n");
   return 0;
 }

@@ -116,7 +116,7 @@ int RunEvaluate(int argc, char** argv) {
                  "a folder for the curve skeletons (made if missing): a skeleton computed once "
                  "is read back in later runs, so that runs which differ only after the "
                  "skeleton compare on identical skeletons (CGAL's varies run to run)");
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   if (!options.label.skeleton_cache.empty()) {
     std::error_code error;
@@ -224,7 +224,7 @@ int RunTruth(int argc, char** argv) {
   std::string out_path;
   app.add_option("JOINTS", in_path, "a joints file or a ground-truth file")->required();
   app.add_option("--out", out_path, "the ground_truth.json to write")->required();
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
   const GroundTruth truth = ConvertGroundTruth(in_path, out_path);
   std::cout << std::fixed << std::setprecision(3) << truth.source << ": height " << truth.height
             << ", up (" << truth.up.x() << ", " << truth.up.y() << ", " << truth.up.z() << ")";

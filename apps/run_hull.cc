@@ -110,7 +110,7 @@ int RunHull(int argc, char** argv) {
       "enough for --max-vertices (finer if that would cut a thin part off). "
       "Middlebury's recipe for its dino: --threshold 48 --dilate 10 --erode 7 "
       "--outside occupied.");
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   if (!ParseOutsidePolicy(outside, &options.outside)) {
     throw std::invalid_argument("--outside: '" + outside + "' is neither 'empty' nor 'occupied'");

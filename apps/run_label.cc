@@ -277,7 +277,7 @@ int RunLabel(int argc, char** argv) {
                  "sequence mode: label every sub-folder whose name matches this glob "
                  "('frame_*'), results in OUT/<frame>/ and OUT/summary.json");
   AddCommonOptions(&app, &common);
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
   const LabelOptions options = Finish(&common);
   if (!frames.empty()) {
     return RunSequence(path, frames, out_dir, options, !common.no_overlays, common.threads);
@@ -316,7 +316,7 @@ int RunLabelMesh(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   AddCommonOptions(&app, &common);
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
   const LabelOptions options = Finish(&common);
 
   const auto start = std::chrono::steady_clock::now();
@@ -353,7 +353,7 @@ int RunInspect(int argc, char** argv) {
                argv[0]);
   std::string path;
   app.add_option("LABELS_JSON", path, "a labels.json written by poseinit label")->required();
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
   std::cout << InspectLabelsJson(ReadTextFile(path), path);
   return 0;
 }

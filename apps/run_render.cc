@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "app_util.h"
 #include "commands.h"
 #include "poseinit/visualhull/camera_io.h"
 #include "poseinit/visualhull/mesh_io.h"
@@ -98,7 +99,7 @@ int RunRender(int argc, char** argv) {
       "salt-and-pepper. Without noise options the silhouettes are exact: a pixel "
       "is foreground when its centre lies inside or on the projection of a "
       "triangle.");
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   std::string why;
   if (!noise.Check(&why)) throw std::invalid_argument("noise options: " + why);

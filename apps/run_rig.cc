@@ -69,7 +69,7 @@ int RunRig(int argc, char** argv) {
                  "direction from the target to camera 0, x,y,z (default: +Z, or -Y "
                  "when up is near Z)");
   app.add_option("--out", out_path, "the camera set to write (.yaml)")->required();
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   ParseSize(size, &options.width, &options.height_px);
   options.target = ParseVector3("--target", target);

@@ -113,7 +113,7 @@ int RunSkeleton(int argc, char** argv) {
       "(each way of breaking each loop); the one that aligns best with the body "
       "model (scaled to --height) is written, and every candidate's cost is "
       "recorded.");
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   if (no_cleanup) {
     tree_options.spur_radius_factor = 0.0;

@@ -90,7 +90,7 @@ int RunSynth(int argc, char** argv) {
                  "vertices)")
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created if missing)")->required();
-  CLI11_PARSE(app, argc, argv);
+  POSEINIT_PARSE(app, argc, argv);
 
   options.up = ParseVector3("--up", up_text);
   SubjectSpec spec;

@@ -117,6 +117,13 @@ TEST_F(CliTest, BadInputGivesOneClearLine) {
                      "--mode", "sideways");
   ExpectOneLineError(Run("align body '" + good.string() + "' --cost cubic"),
                      "--cost", "cubic");
+  // CLI11's own errors, one line too: a value out of range, an unknown
+  // option, a missing required one, and the same in a benchmark.
+  ExpectOneLineError(Run("hull '" + dir_.string() + "' --offset 9 --out x.ply"), "--offset",
+                     "not in range");
+  ExpectOneLineError(Run("align body '" + good.string() + "' --frobnicate"), "--frobnicate", "");
+  ExpectOneLineError(Run("evaluate --subjects 2"), "--out", "required");
+  ExpectOneLineError(Run("bench align --frobnicate"), "--frobnicate", "");
 }
 
 }  // namespace

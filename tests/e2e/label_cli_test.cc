@@ -164,7 +164,7 @@ TEST_F(LabelCliTest, FolderWithoutCamerasIsOneLine) {
                      "empty", "camera");
 }
 
-TEST_F(LabelCliTest, HullOffsetIsRecorded) {
+TEST_F(LabelCliTest, HullOffsetIsRecordedAndCheckedForRange) {
   const fs::path base = MakeViews("tpose", "offset");
   const RunResult run = Run("label " + Quoted(base / "views") + " --hull-offset 1 --no-overlays --out " +
                             Quoted(dir_ / "offset_1"));
@@ -173,6 +173,9 @@ TEST_F(LabelCliTest, HullOffsetIsRecorded) {
   EXPECT_EQ(labels["options"]["hull"]["surface_offset"].get<double>(), 1.0);
   ExpectLabelsMatchTruth(dir_ / "offset_1" / "labels.json",
                          base / "subject" / "ground_truth.json");
+  ExpectOneLineError(Run("label " + Quoted(base / "views") + " --hull-offset 5 --out " +
+                         Quoted(dir_ / "offset_5")),
+                     "--hull-offset", "not in range");
 }
 
 TEST_F(LabelCliTest, MeshThatDoesNotParseIsOneLine) {
