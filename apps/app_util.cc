@@ -44,6 +44,12 @@ void AddLabelHullOptions(CLI::App* app, HullOptions* hull) {
                   "eroded, noisy silhouettes)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 4.0));
+  app->add_option("--hull-noisy-offset", hull->noisy_surface_offset,
+                  "the hull's surface offset when the silhouettes disagree (the surface "
+                  "at --hull-offset, drawn back into the views, leaves more than 7% of "
+                  "their foreground uncovered); 0: never")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 4.0));
 }
 
 Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text) {

@@ -32,7 +32,8 @@ Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text)
 /// by hull, label and evaluate: --fill-holes (HullOptions::fill_holes_area)
 /// and --max-misses (HullOptions::max_misses).
 void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull);
-/// AddSilhouetteNoiseOptions and --hull-offset (label, evaluate).
+/// AddSilhouetteNoiseOptions, --hull-offset and --hull-noisy-offset (label,
+/// label-mesh, evaluate).
 void AddLabelHullOptions(CLI::App* app, HullOptions* hull);
 
 /// Writes `text` to `path` ("-" for stdout); throws naming the path when

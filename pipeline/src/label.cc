@@ -122,6 +122,7 @@ Alignment ExchangePatternVertices(Alignment alignment, int a, int b) {
 HullOptions LabelHullOptions() {
   HullOptions options;
   options.surface_offset = 0.5;
+  options.noisy_surface_offset = 1.0;
   return options;
 }
 
@@ -720,6 +721,8 @@ LabelResult LabelSilhouettes(const SilhouetteSet& set, const std::string& source
   }
   result.timings_ms.push_back({"hull", MillisecondsSince(start)});
   result.hull = hull.mesh;
+  result.hull_surface_offset = hull.surface_offset;
+  if (hull_options.noisy_surface_offset > 0) result.hull_uncovered_fraction = hull.uncovered_fraction;
   LabelFromMesh(hull.mesh, options, &result);
   return result;
 }

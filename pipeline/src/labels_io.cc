@@ -45,6 +45,8 @@ Json OptionsJson(const LabelOptions& o) {
                   {"min_views", o.hull.min_views},
                   {"max_misses", o.hull.max_misses},
                   {"surface_offset", o.hull.surface_offset},
+                  {"noisy_surface_offset", o.hull.noisy_surface_offset},
+                  {"noisy_uncovered", o.hull.noisy_uncovered},
                   {"max_vertices", o.hull.max_vertices},
                   {"blur_sigma", o.hull.blur_sigma}};
   json["mesh_prep"] = {{"repair", o.mesh_prep.repair},
@@ -139,6 +141,10 @@ std::string LabelsJson(const LabelResult& result, int indent) {
                  {"skeleton_mesh_vertices", result.skeleton_mesh.NumVertices()},
                  {"skeleton_vertices", result.skeleton.positions.size()}};
   if (result.hull) source["hull_vertices"] = result.hull->NumVertices();
+  if (result.hull_surface_offset) source["hull_surface_offset"] = *result.hull_surface_offset;
+  if (result.hull_uncovered_fraction) {
+    source["hull_uncovered_fraction"] = *result.hull_uncovered_fraction;
+  }
   if (result.preparation) {
     source["mesh_preparation"] = {{"repaired", result.preparation->repaired},
                                   {"reduced", result.preparation->reduced},

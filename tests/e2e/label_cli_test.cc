@@ -84,6 +84,10 @@ TEST_F(LabelCliTest, SilhouetteSetGivesConsistentFiles) {
   }
   // The label pipeline's hull lies at the voxels' faces (LabelHullOptions).
   EXPECT_EQ(labels["options"]["hull"]["surface_offset"].get<double>(), 0.5);
+  EXPECT_EQ(labels["options"]["hull"]["noisy_surface_offset"].get<double>(), 1.0);
+  // Clean rendered silhouettes: the surface stays at the faces.
+  EXPECT_EQ(labels["source"]["hull_surface_offset"].get<double>(), 0.5);
+  EXPECT_LT(labels["source"]["hull_uncovered_fraction"].get<double>(), 0.07);
   const nlohmann::json& tree = labels["data_tree"];
   const nlohmann::json& map = labels["alignment"]["vertex_map"];
   const nlohmann::json& pattern = labels["pattern"];

@@ -679,6 +679,67 @@ TEST(Hull, NoisySilhouettesGiveOnePiece) {
   EXPECT_GE(hull.num_components, 1);
 }
 
+// The surface drawn back into the views: clean silhouettes keep the surface
+// at the voxels' faces; eroded ones (2 pixels and a missed limb tip per
+// view, evaluate's strong noise) leave more of their foreground uncovered,
+// and the surface is extracted again, padded.
+TEST(Hull, ErodedSilhouettesGetThePaddedSurface) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("apose"), BodyShape());
+  const CameraSet cameras = Ring(8);
+  const std::vector<Mask> clean = RenderSilhouettes(human.mesh, cameras);
+  SilhouetteNoiseOptions noise;
+  noise.erode_pixels = 2;
+  noise.missed_tips = 1;
+  noise.seed = 3;
+  std::vector<Mask> eroded = clean;
+  for (size_t v = 0; v < eroded.size(); ++v) {
+    eroded[v] = AddSilhouetteNoise(clean[v], noise, static_cast<uint32_t>(v));
+  }
+  HullOptions options;
+  options.surface_offset = 0.5;
+  // The fraction of foreground pixels a mesh leaves uncovered, counted here.
+  const auto uncovered = [&](const TriangleMesh& mesh, const std::vector<Mask>& masks) {
+    const std::vector<Mask> drawn = RenderSilhouettes(mesh, cameras);
+    double foreground = 0, missed = 0;
+    for (size_t v = 0; v < masks.size(); ++v) {
+      for (size_t p = 0; p < masks[v].pixels.size(); ++p) {
+        if (!masks[v].pixels[p]) continue;
+        ++foreground;
+        missed += drawn[v].pixels[p] == 0;
+      }
+    }
+    return missed / foreground;
+  };
+  const HullResult plain_clean = CarveVisualHull(cameras, clean, options);
+  const HullResult plain_eroded = CarveVisualHull(cameras, eroded, options);
+  EXPECT_EQ(plain_clean.uncovered_fraction, 0.0);  // not checked without the option
+  EXPECT_EQ(plain_eroded.surface_offset, 0.5);
+  options.noisy_surface_offset = 1.0;
+  const HullResult checked_clean = CarveVisualHull(cameras, clean, options);
+  const HullResult checked_eroded = CarveVisualHull(cameras, eroded, options);
+  // (The hull compares against the silhouettes with their small holes
+  // filled, a few pixels more foreground.)
+  EXPECT_NEAR(checked_clean.uncovered_fraction, uncovered(plain_clean.mesh, clean), 1e-3);
+  EXPECT_NEAR(checked_eroded.uncovered_fraction, uncovered(plain_eroded.mesh, eroded), 1e-3);
+  EXPECT_LT(checked_clean.uncovered_fraction, options.noisy_uncovered);
+  EXPECT_GT(checked_eroded.uncovered_fraction, options.noisy_uncovered);
+  // Clean: the surface as without the check. Eroded: padded by half a
+  // voxel, a larger volume, still one closed piece.
+  EXPECT_EQ(checked_clean.surface_offset, 0.5);
+  EXPECT_EQ(checked_clean.mesh.NumVertices(), plain_clean.mesh.NumVertices());
+  EXPECT_EQ(checked_eroded.surface_offset, 1.0);
+  EXPECT_GT(checked_eroded.mesh_volume, 1.1 * plain_eroded.mesh_volume);
+  ExpectClosedSinglePiece(checked_eroded.mesh, "padded");
+  EXPECT_LT(uncovered(checked_eroded.mesh, eroded), checked_eroded.uncovered_fraction);
+
+  HullOptions bad = options;
+  bad.noisy_uncovered = 0.0;
+  EXPECT_FALSE(bad.Check());
+  bad = options;
+  bad.noisy_surface_offset = 5.0;
+  EXPECT_FALSE(bad.Check());
+}
+
 // A hole in one view carves a tunnel through the hull: the generated
 // subject seen by 8 cameras, with discs of radius 3 pixels (29 pixels, the
 // strong noise of `evaluate`) punched into every view's silhouette. Filled

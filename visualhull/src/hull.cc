@@ -22,6 +22,7 @@
 #include "poseinit/core/disjoint_sets.h"
 #include "poseinit/visualhull/camera_io.h"
 #include "poseinit/visualhull/mesh_check.h"
+#include "poseinit/visualhull/render.h"
 #include "poseinit/visualhull/silhouette_set.h"
 
 namespace poseinit {
@@ -1458,6 +1459,13 @@ bool HullOptions::Check(std::string* why) const {
   if (!(surface_offset >= 0 && surface_offset <= 4)) {
     return fail("surface_offset must be in [0, 4] voxels, got " + std::to_string(surface_offset));
   }
+  if (!(noisy_surface_offset >= 0 && noisy_surface_offset <= 4)) {
+    return fail("noisy_surface_offset must be in [0, 4] voxels, got " +
+                std::to_string(noisy_surface_offset));
+  }
+  if (!(noisy_uncovered > 0 && noisy_uncovered < 1)) {
+    return fail("noisy_uncovered must be in (0, 1), got " + std::to_string(noisy_uncovered));
+  }
   if (max_vertices != 0 && max_vertices < 100) {
     return fail("max_vertices must be 0 (no bound) or >= 100, got " +
                 std::to_string(max_vertices));
@@ -1586,8 +1594,42 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
         VoxelComponents(occupancy, options.keep_largest_component, &runs, &largest);
     const bool filtered = options.keep_largest_component && result.num_components > 1;
     result.timings.field += SecondsSince(step_start);
-    SurfaceOutcome surface =
-        ExtractHullSurface(filtered ? largest : occupancy, runs, options, num_threads);
+    const OccupancyGrid& kept = filtered ? largest : occupancy;
+    SurfaceOutcome surface = ExtractHullSurface(kept, runs, options, num_threads);
+    result.surface_offset = options.surface_offset;
+    if (options.noisy_surface_offset > 0) {
+      // The surface drawn back into the views, against the silhouettes the
+      // carve used.
+      const Clock::time_point check_start = Clock::now();
+      RenderOptions render;
+      render.num_threads = num_threads;
+      const std::vector<Mask> drawn = RenderSilhouettes(surface.mesh, cameras, render);
+      const std::vector<Mask>& used = options.fill_holes_area > 0 ? filled : masks;
+      int64_t foreground = 0, uncovered = 0;
+      for (size_t v = 0; v < drawn.size() && v < used.size(); ++v) {
+        const std::vector<uint8_t>& want = used[v].pixels;
+        const std::vector<uint8_t>& got = drawn[v].pixels;
+        for (size_t p = 0; p < want.size() && p < got.size(); ++p) {
+          if (!want[p]) continue;
+          ++foreground;
+          uncovered += got[p] == 0;
+        }
+      }
+      result.uncovered_fraction =
+          foreground > 0 ? static_cast<double>(uncovered) / static_cast<double>(foreground) : 0.0;
+      const double check_seconds = SecondsSince(check_start);
+      if (result.uncovered_fraction > options.noisy_uncovered) {
+        HullOptions padded = options;
+        padded.surface_offset = options.noisy_surface_offset;
+        const SurfaceOutcome first = std::move(surface);
+        surface = ExtractHullSurface(kept, runs, padded, num_threads);
+        surface.field_seconds += first.field_seconds;
+        surface.surface_seconds += first.surface_seconds;
+        surface.passes += first.passes;
+        result.surface_offset = padded.surface_offset;
+      }
+      surface.surface_seconds += check_seconds;
+    }
     result.mesh = std::move(surface.mesh);
     result.surface_spacing = surface.spacing;
     result.surface_passes = surface.passes;

@@ -27,15 +27,21 @@ namespace poseinit {
 /// The hull options the label pipeline starts from: HullOptions' defaults,
 /// with the surface at the faces of the occupied voxels (surface_offset
 /// 0.5) instead of half a voxel beyond them (1, which makes the mesh contain
-/// the subject). The extra half voxel closes one-voxel gaps between an arm
+/// the subject), and padded to 1 where the silhouettes disagree
+/// (noisy_surface_offset: the surface drawn back into the views leaves more
+/// than 7% of their foreground uncovered). The extra half voxel closes one-voxel gaps between an arm
 /// and the body and fattens every limb, and the curve skeleton then merges
 /// arms into the trunk. Measured (8 views, 128^3, clean silhouettes, success
 /// / side-correct): seeds 1-600 92.7 / 91.8% -> 95.5 / 94.7%; held out,
 /// seeds 1001-1400, 92.2 / 91.2% -> 94.0 / 93.2%; mild noise (200) 95.5 ->
 /// 97.0%; 4 and 6 views (200) 49.0 -> 52.0% and 87.5 -> 90.5%. Strong noise
-/// loses (87.0 -> 82.0%, 200): its silhouettes are eroded by 2 pixels and
-/// the thinner limbs fare worse; there 1 is better. 0.75 was in between
-/// (95.2% on seeds 1-600 but 91.8% held out).
+/// lost at 0.5 alone (87.0 -> 82.0%, 200): its silhouettes are eroded by 2
+/// pixels and the thinner limbs fare worse; with the padding 87.0%, and
+/// seeds 1-600 95.3% (one clean frame, 7.1% uncovered, is padded). 0.75
+/// was in between (95.2% on seeds 1-600 but 91.8% held out). Uncovered
+/// fractions at 0.5, 100 subjects (median / max): clean 8 views 3.2 /
+/// 5.6%, 12 views 3.8 / 6.7%; mild noise 4.6 / 9.1%; strong 10.7% (min
+/// 4.8%).
 HullOptions LabelHullOptions();
 
 struct LabelOptions {
@@ -194,6 +200,12 @@ struct LabelResult {
   /// The visual hull (silhouette input), or the mesh given, and the mesh
   /// the skeleton was computed from (after repair or reduction).
   std::optional<TriangleMesh> hull;
+  /// Silhouette input: the offset of the hull's surface, in voxels, and the
+  /// fraction of the silhouettes' foreground that the surface at
+  /// options.hull.surface_offset left uncovered (HullResult; the surface is
+  /// padded to noisy_surface_offset above noisy_uncovered).
+  std::optional<double> hull_surface_offset;
+  std::optional<double> hull_uncovered_fraction;
   TriangleMesh skeleton_mesh;
   /// What mesh preparation did (mesh input).
   std::optional<PreparedMesh> preparation;
