@@ -18,8 +18,8 @@ WeightedTree LoadPattern(const std::string& spec, double height) {
   return ReadTreeJson(spec);
 }
 
-std::string OneLineFailure(const CLI::App* /*app*/, const CLI::Error& error) {
-  return std::string(error.what()) + "\n";
+std::string OneLineFailure(const CLI::App* app, const CLI::Error& error) {
+  return app->get_name() + ": error: " + error.what() + "\n";
 }
 
 void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull) {

@@ -16,9 +16,11 @@ namespace poseinit {
 std::string OneLineFailure(const CLI::App* app, const CLI::Error& error);
 
 /// CLI11_PARSE with OneLineFailure.
-#define POSEINIT_PARSE(app, argc, argv)                   \
-  (app).failure_message(::poseinit::OneLineFailure);      \
-  CLI11_PARSE(app, argc, argv)
+#define POSEINIT_PARSE(app, argc, argv)              \
+  do {                                               \
+    (app).failure_message(::poseinit::OneLineFailure); \
+    CLI11_PARSE(app, argc, argv);                    \
+  } while (false)
 
 /// The pattern named on a command line: "body" (the body model for a
 /// subject `height` tall) or the path of a tree JSON file.

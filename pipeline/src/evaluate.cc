@@ -194,6 +194,7 @@ void Finish(const GroundTruth& truth, int true_genus, const LabelResult* result,
       const double c = std::clamp(used.normalized().dot(real.normalized()), -1.0, 1.0);
       frame->facing_error_deg = std::acos(c) * 180.0 / M_PI;
     }
+    frame->hull_surface_offset = result->hull_surface_offset.value_or(0.0);
     frame->relative_cost = result->confidence.relative_cost;
     frame->relative_margin = result->confidence.relative_margin;
     frame->timings_ms = result->timings_ms;
@@ -954,7 +955,7 @@ std::string EvaluationCsv(const EvaluationReport& report) {
   std::ostringstream out;
   out << "subject,seed,kind,height,condition,views,noise,resolution,mode,cost,cleanup,"
          "labelled,success,side_correct,num_correct,num_side_correct,failure,"
-         "hull_volume_ratio,hull_genus,true_genus,leaves,parts_without_leaf,tree_vertices,loops_broken,facing_error_deg,relative_cost,relative_margin";
+         "hull_volume_ratio,hull_genus,true_genus,leaves,parts_without_leaf,tree_vertices,loops_broken,facing_error_deg,relative_cost,relative_margin,hull_surface_offset";
   for (const std::string& name : ScoredExtremities()) {
     out << "," << name << "_correct," << name << "_side_correct," << name << "_nearest," << name
         << "_error," << name << "_type_error";
@@ -976,7 +977,8 @@ std::string EvaluationCsv(const EvaluationReport& report) {
         << (frame.facts.num_leaves >= 0 ? std::to_string(frame.facts.num_leaves) : "") << ","
         << Join(frame.facts.parts_without_leaf, " ") << "," << frame.tree_vertices << ","
         << frame.loops_broken << "," << CsvNumber(frame.facing_error_deg, 4) << ","
-        << CsvNumber(frame.relative_cost, 4) << "," << CsvNumber(frame.relative_margin, 4);
+        << CsvNumber(frame.relative_cost, 4) << "," << CsvNumber(frame.relative_margin, 4) << ","
+        << frame.hull_surface_offset;
     for (const std::string& name : ScoredExtremities()) {
       const ExtremityScore* e = score.Find(name);
       if (!e) {
@@ -1034,6 +1036,16 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
     }
     out << ", the hull's surface " << o.label.hull.surface_offset
         << " voxel outside the occupied voxels' centres";
+    if (o.label.hull.noisy_surface_offset > o.label.hull.surface_offset) {
+      int64_t padded = 0;
+      for (const EvaluationFrame& frame : report.frames) {
+        padded += frame.labelled && frame.hull_surface_offset == o.label.hull.noisy_surface_offset;
+      }
+      out << ", " << o.label.hull.noisy_surface_offset << " where drawn back into the views it left "
+          << "more than " << 100 * o.label.hull.noisy_uncovered
+          << "% of the silhouettes uncovered (" << padded << " of " << report.frames.size()
+          << " frames)";
+    }
   }
   out << "; " << report.conditions.size() << " condition(s), " << report.frames.size()
       << " frames in " << Fixed(report.wall_s, 1) << " s on " << report.num_workers
@@ -1239,6 +1251,8 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     options["fill_holes_area"] = o.label.hull.fill_holes_area;
     options["max_misses"] = o.label.hull.max_misses;
     options["surface_offset"] = o.label.hull.surface_offset;
+    options["noisy_surface_offset"] = o.label.hull.noisy_surface_offset;
+    options["noisy_uncovered"] = o.label.hull.noisy_uncovered;
   } else {
     options["meshes"] = o.meshes_dir;
   }

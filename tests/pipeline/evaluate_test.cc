@@ -409,6 +409,9 @@ TEST(EvaluateTest, TinyEvaluation) {
     csv_successes += std::stoi(rows[r][column["success"]]);
     if (report.frames[r - 1].labelled) {
       EXPECT_GT(std::stod(rows[r][column["total_ms"]]), 0.0);
+      // The label pipeline's hull: at the voxels' faces, or padded.
+      const double offset = std::stod(rows[r][column["hull_surface_offset"]]);
+      EXPECT_TRUE(offset == 0.5 || offset == 1.0) << offset;
     }
   }
   EXPECT_EQ(csv_successes, successes);
@@ -425,6 +428,7 @@ TEST(EvaluateTest, TinyEvaluation) {
   EXPECT_NE(md.find("## Failures by stage"), std::string::npos);
   EXPECT_NE(md.find("8 views, noise none"), std::string::npos);
   EXPECT_NE(md.find("flagged poor fit"), std::string::npos);
+  EXPECT_NE(md.find("of the silhouettes uncovered ("), std::string::npos);
 }
 
 // A tolerance no labelling meets: every frame fails, so the worst are

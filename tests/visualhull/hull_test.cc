@@ -731,6 +731,22 @@ TEST(Hull, ErodedSilhouettesGetThePaddedSurface) {
   EXPECT_GT(checked_eroded.mesh_volume, 1.1 * plain_eroded.mesh_volume);
   ExpectClosedSinglePiece(checked_eroded.mesh, "padded");
   EXPECT_LT(uncovered(checked_eroded.mesh, eroded), checked_eroded.uncovered_fraction);
+  // Without the holes' filling the fraction is against the masks as given.
+  HullOptions unfilled = options;
+  unfilled.fill_holes_area = 0;
+  HullOptions unfilled_plain = unfilled;
+  unfilled_plain.noisy_surface_offset = 0.0;
+  EXPECT_NEAR(CarveVisualHull(cameras, eroded, unfilled).uncovered_fraction,
+              uncovered(CarveVisualHull(cameras, eroded, unfilled_plain).mesh, eroded), 1e-12);
+  // A "padding" no larger than the surface offset is never applied: the
+  // surface stays where it was asked for, unchecked.
+  for (const double offset : {1.0, 2.0}) {
+    HullOptions thick = options;
+    thick.surface_offset = offset;
+    const HullResult hull = CarveVisualHull(cameras, eroded, thick);
+    EXPECT_EQ(hull.uncovered_fraction, 0.0) << offset;
+    EXPECT_EQ(hull.surface_offset, offset);
+  }
 
   HullOptions bad = options;
   bad.noisy_uncovered = 0.0;

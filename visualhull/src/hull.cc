@@ -1597,7 +1597,7 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
     const OccupancyGrid& kept = filtered ? largest : occupancy;
     SurfaceOutcome surface = ExtractHullSurface(kept, runs, options, num_threads);
     result.surface_offset = options.surface_offset;
-    if (options.noisy_surface_offset > 0) {
+    if (options.noisy_surface_offset > options.surface_offset) {
       // The surface drawn back into the views, against the silhouettes the
       // carve used.
       const Clock::time_point check_start = Clock::now();
@@ -1625,7 +1625,6 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
         surface = ExtractHullSurface(kept, runs, padded, num_threads);
         surface.field_seconds += first.field_seconds;
         surface.surface_seconds += first.surface_seconds;
-        surface.passes += first.passes;
         result.surface_offset = padded.surface_offset;
       }
       surface.surface_seconds += check_seconds;

@@ -236,6 +236,8 @@ struct EvaluationFrame {
   /// the true one, both made horizontal, degrees (NaN when not labelled):
   /// over 90, left and right come out exchanged.
   double facing_error_deg = std::numeric_limits<double>::quiet_NaN();
+  /// The offset of the hull's surface, voxels (LabelResult; 0 for meshes).
+  double hull_surface_offset = 0.0;
   /// LabelConfidence::relative_cost and relative_margin.
   double relative_cost = 0.0;
   double relative_margin = 0.0;

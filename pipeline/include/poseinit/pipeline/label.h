@@ -23,15 +23,14 @@
 
 namespace poseinit {
 
-/// Options of the pipeline. Lengths in the input's units.
 /// The hull options the label pipeline starts from: HullOptions' defaults,
 /// with the surface at the faces of the occupied voxels (surface_offset
 /// 0.5) instead of half a voxel beyond them (1, which makes the mesh contain
 /// the subject), and padded to 1 where the silhouettes disagree
 /// (noisy_surface_offset: the surface drawn back into the views leaves more
-/// than 7% of their foreground uncovered). The extra half voxel closes one-voxel gaps between an arm
-/// and the body and fattens every limb, and the curve skeleton then merges
-/// arms into the trunk. Measured (8 views, 128^3, clean silhouettes, success
+/// than 7% of their foreground uncovered). The extra half voxel closes
+/// one-voxel gaps between an arm and the body and fattens every limb, and
+/// the curve skeleton then merges arms into the trunk. Measured (8 views, 128^3, clean silhouettes, success
 /// / side-correct): seeds 1-600 92.7 / 91.8% -> 95.5 / 94.7%; held out,
 /// seeds 1001-1400, 92.2 / 91.2% -> 94.0 / 93.2%; mild noise (200) 95.5 ->
 /// 97.0%; 4 and 6 views (200) 49.0 -> 52.0% and 87.5 -> 90.5%. Strong noise
@@ -44,6 +43,7 @@ namespace poseinit {
 /// 4.8%).
 HullOptions LabelHullOptions();
 
+/// Options of the pipeline. Lengths in the input's units.
 struct LabelOptions {
   /// The pattern: the body model (when `pattern` is unset) scaled to the
   /// subject's height, or a tree whose vertex labels name the body parts

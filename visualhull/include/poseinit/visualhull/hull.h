@@ -89,14 +89,15 @@ struct HullOptions {
   /// of the subject lies inside the mesh to within a small fraction of a
   /// voxel where the extraction grid is the voxel grid (see max_vertices).
   double surface_offset = 1.0;
-  /// Noisy silhouettes (0: off): when the surface at surface_offset,
+  /// Noisy silhouettes (off unless larger than surface_offset): when the
+  /// surface at surface_offset,
   /// rendered back into the views, leaves more than noisy_uncovered of the
   /// silhouettes' foreground pixels uncovered, the silhouettes disagree
   /// (eroded, limb tips missed in some views: every view's loss is cut out
   /// of the hull) and the surface is extracted again at this offset, in
   /// [0, 4] voxels. Clean silhouettes leave about the band that carving by
-  /// voxel centres loses (2-6% at 128^3 and surface_offset 0.5, 8-12
-  /// views), strongly noisy ones 5-25%.
+  /// voxel centres loses (2-7% at 128^3 and surface_offset 0.5, 8-12
+  /// views, generated subjects), strongly noisy ones 5-32%.
   double noisy_surface_offset = 0.0;
   /// The uncovered fraction above which silhouettes count as noisy, in
   /// (0, 1).
@@ -185,10 +186,12 @@ struct HullResult {
   /// because every extraction spacing that respected the bound cut a thin
   /// part (a wrist) off the hull; the hull was kept whole instead.
   bool max_vertices_exceeded = false;
-  /// With HullOptions::noisy_surface_offset: the fraction of the
+  /// With HullOptions::noisy_surface_offset above surface_offset: the
+  /// fraction of the
   /// silhouettes' foreground pixels (holes filled) that the surface at
   /// surface_offset left uncovered, rendered back into the views (0
-  /// otherwise), and the offset of the surface kept.
+  /// otherwise), and the offset of the surface kept (surface_spacing,
+  /// surface_passes and max_vertices_exceeded describe its extraction).
   double uncovered_fraction = 0.0;
   double surface_offset = 0.0;
   /// Threads used.
