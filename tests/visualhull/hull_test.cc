@@ -221,6 +221,15 @@ CameraSet Ring(int cameras, double height = 1.2, double radius = 3.0, double fov
 
 const Vector3d kCentre(0, 0.9, 0);
 
+// Every view's mask with the noise, view v seeded with v.
+std::vector<Mask> WithNoise(const std::vector<Mask>& masks, const SilhouetteNoiseOptions& noise) {
+  std::vector<Mask> noisy;
+  for (size_t v = 0; v < masks.size(); ++v) {
+    noisy.push_back(AddSilhouetteNoise(masks[v], noise, static_cast<uint32_t>(v)));
+  }
+  return noisy;
+}
+
 // --------------------------------------------------------- analytic shapes
 
 TEST(Hull, SphereFromEightViewsContainsItWithinTenPercentOfItsVolume) {
@@ -667,13 +676,10 @@ TEST(Hull, NoisySilhouettesGiveOnePiece) {
   // one closed piece.
   const SyntheticHuman human = MakeSyntheticHuman(NamedPose("apose"), BodyShape());
   const CameraSet cameras = Ring(8);
-  std::vector<Mask> masks = RenderSilhouettes(human.mesh, cameras);
   SilhouetteNoiseOptions noise;
   noise.salt_pepper = 0.002;
   noise.seed = 7;
-  for (size_t v = 0; v < masks.size(); ++v) {
-    masks[v] = AddSilhouetteNoise(masks[v], noise, static_cast<uint32_t>(v));
-  }
+  const std::vector<Mask> masks = WithNoise(RenderSilhouettes(human.mesh, cameras), noise);
   const HullResult hull = CarveVisualHull(cameras, masks);
   ExpectClosedSinglePiece(hull.mesh, "noisy");
   EXPECT_GE(hull.num_components, 1);
@@ -691,10 +697,7 @@ TEST(Hull, ErodedSilhouettesGetThePaddedSurface) {
   noise.erode_pixels = 2;
   noise.missed_tips = 1;
   noise.seed = 3;
-  std::vector<Mask> eroded = clean;
-  for (size_t v = 0; v < eroded.size(); ++v) {
-    eroded[v] = AddSilhouetteNoise(clean[v], noise, static_cast<uint32_t>(v));
-  }
+  const std::vector<Mask> eroded = WithNoise(clean, noise);
   HullOptions options;
   options.surface_offset = 0.5;
   // The fraction of foreground pixels a mesh leaves uncovered, counted here.
@@ -765,14 +768,11 @@ TEST(Hull, SmallHolesInTheSilhouettesDoNotTunnelThroughTheHull) {
   const SyntheticHuman human = MakeSyntheticHuman(NamedPose("apose"), BodyShape());
   const CameraSet cameras = Ring(8);
   const std::vector<Mask> clean = RenderSilhouettes(human.mesh, cameras);
-  std::vector<Mask> holed = clean;
   SilhouetteNoiseOptions noise;
   noise.num_holes = 6;
   noise.hole_radius = 3.0;
   noise.seed = 3;
-  for (size_t v = 0; v < holed.size(); ++v) {
-    holed[v] = AddSilhouetteNoise(holed[v], noise, static_cast<uint32_t>(v));
-  }
+  const std::vector<Mask> holed = WithNoise(clean, noise);
   HullOptions options;
   EXPECT_EQ(options.fill_holes_area, 64);
   const HullResult reference = CarveVisualHull(cameras, clean, options);
