@@ -722,7 +722,9 @@ LabelResult LabelSilhouettes(const SilhouetteSet& set, const std::string& source
   result.timings_ms.push_back({"hull", MillisecondsSince(start)});
   result.hull = hull.mesh;
   result.hull_surface_offset = hull.surface_offset;
-  if (hull_options.noisy_surface_offset > 0) result.hull_uncovered_fraction = hull.uncovered_fraction;
+  if (hull_options.noisy_surface_offset > hull_options.surface_offset) {
+    result.hull_uncovered_fraction = hull.uncovered_fraction;  // checked
+  }
   LabelFromMesh(hull.mesh, options, &result);
   return result;
 }

@@ -175,6 +175,9 @@ TEST_F(LabelCliTest, HullOffsetIsRecordedAndCheckedForRange) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json labels = nlohmann::json::parse(Slurp(dir_ / "offset_1" / "labels.json"));
   EXPECT_EQ(labels["options"]["hull"]["surface_offset"].get<double>(), 1.0);
+  // Not thinner where the silhouettes disagree: no check, no fraction.
+  EXPECT_EQ(labels["source"]["hull_surface_offset"].get<double>(), 1.0);
+  EXPECT_FALSE(labels["source"].contains("hull_uncovered_fraction"));
   ExpectLabelsMatchTruth(dir_ / "offset_1" / "labels.json",
                          base / "subject" / "ground_truth.json");
   ExpectOneLineError(Run("label " + Quoted(base / "views") + " --hull-offset 5 --out " +
