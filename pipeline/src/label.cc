@@ -475,17 +475,22 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     return nullptr;
   };
-  // A head whose leaf a loop cut made (within 0.08 x height of a cut) sits
-  // where a hand on the head touched it: its label goes one leaf radius
-  // back along the branch towards the torso, inside the head
-  // (HeadPosition). Measured on cached skeletons: 3 frames of 600 and 1 of
-  // 400 right that were wrong, none lost; 0.5 to 1.5 radii alike.
+  // A head or hand whose leaf a loop cut made (within 0.08 x height of a
+  // cut) sits where the two touched: its label goes one leaf radius back
+  // along the branch towards the torso, inside the head or the hand
+  // (CutLeafPosition). Measured on cached skeletons: the head, 3 frames of
+  // 600 and 1 of 400 right that were wrong, none lost, 0.5 to 1.5 radii
+  // alike; the hands too (a hand held on the face, its label on the face
+  // nearer the head's axis than the hand's), 4 of 600 and 3 of 400 more,
+  // none lost, strong and mild noise unchanged, 0.04 to 0.12 x height alike.
   {
-    PartLabel* head = find("head");
     const PartLabel* torso = find("torso");
-    if (head && head->found && torso && torso->found) {
-      head->position = HeadPosition(result->tree, data.IndexOf(head->data_vertex),
-                                    data.IndexOf(torso->data_vertex), 0.08 * measured_height);
+    for (const char* name : {"head", "left_hand", "right_hand"}) {
+      PartLabel* part = find(name);
+      if (part && part->found && torso && torso->found) {
+        part->position = CutLeafPosition(result->tree, data.IndexOf(part->data_vertex),
+                                         data.IndexOf(torso->data_vertex), 0.08 * measured_height);
+      }
     }
   }
   if (options.facing) {

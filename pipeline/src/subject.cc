@@ -357,13 +357,14 @@ bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree) {
   return true;
 }
 
-Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, double cut_distance) {
-  const std::vector<Eigen::Vector3d> path = PathPolyline(tree, head, torso, "HeadPosition");
-  const TreeVertex& vertex = tree.tree.Vertex(head);
+Eigen::Vector3d CutLeafPosition(const SkeletonTree& tree, int leaf, int torso,
+                                double cut_distance) {
+  const std::vector<Eigen::Vector3d> path = PathPolyline(tree, leaf, torso, "CutLeafPosition");
+  const TreeVertex& vertex = tree.tree.Vertex(leaf);
   const std::vector<int> near = LeavesNearCuts(tree, cut_distance);
   if (std::find(near.begin(), near.end(), vertex.id) != near.end() &&
-      head < static_cast<int>(tree.radius.size())) {
-    return PointAlong(path, tree.radius[head]);
+      leaf < static_cast<int>(tree.radius.size())) {
+    return PointAlong(path, tree.radius[leaf]);
   }
   return vertex.position ? ToEigen(*vertex.position) : path.front();
 }

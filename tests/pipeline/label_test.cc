@@ -77,7 +77,7 @@ SilhouetteSet RenderRing(const TriangleMesh& mesh, int num_cameras) {
 
 // The result's own consistency: labels agree with the certificate, which
 // passes the checker; found labels sit on data tree vertices (a head within
-// its leaf's radius of it: HeadPosition).
+// or hand within its leaf's radius of it: CutLeafPosition).
 void ExpectConsistent(const LabelResult& result) {
   std::string why;
   EXPECT_TRUE(CheckAlignment(result.pattern, result.tree.tree, result.alignment, &why)) << why;
@@ -90,7 +90,7 @@ void ExpectConsistent(const LabelResult& result) {
     ASSERT_GE(index, 0);
     const auto& p = *result.tree.tree.Vertex(index).position;
     const double off = (label.position - Eigen::Vector3d(p[0], p[1], p[2])).norm();
-    if (label.name == "head") {
+    if (label.name == "head" || label.name == "left_hand" || label.name == "right_hand") {
       ASSERT_LT(index, static_cast<int>(result.tree.radius.size()));
       EXPECT_LE(off, result.tree.radius[index] + 1e-12);
     } else {
@@ -888,7 +888,7 @@ TEST(SubjectTest, SpursBesideCutLeaves) {
   EXPECT_EQ(SpursBesideCutLeaves(tree, 0.04, 0.03), (std::vector<int>{12, 13}));
 }
 
-TEST(SubjectTest, HeadPositionStepsBackFromACut) {
+TEST(SubjectTest, CutLeafPositionStepsBackFromACut) {
   // The torso's vertex at (0, 1), the head's leaf at (0, 1.3) with radius
   // 0.1, its branch straight down; a hand elsewhere. Ids differ from
   // indices (index i has id 10 + i).
@@ -904,16 +904,19 @@ TEST(SubjectTest, HeadPositionStepsBackFromACut) {
                     {{0, 1, 0}, {0.5, 1, 0}},
                     {{0, 1, 0}, {0, 0, 0}}};
   tree.radius = {0.15, 0.1, 0.02, 0.03};
-  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.3, 0)));  // no cut
+  EXPECT_TRUE(CutLeafPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.3, 0)));  // no cut
   tree.cuts = {{0.5, 1, 0}};  // a cut at the hand
-  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.3, 0)));
+  EXPECT_TRUE(CutLeafPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.3, 0)));
+  // ... where the hand's label steps back by the hand's radius, towards
+  // the torso.
+  EXPECT_TRUE(CutLeafPosition(tree, 2, 0, 0.08).isApprox(Eigen::Vector3d(0.48, 1, 0)));
   tree.cuts = {{0.05, 1.32, 0}};  // a cut at the head: one radius back
-  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.2, 0)));
-  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.03).isApprox(Eigen::Vector3d(0, 1.3, 0)));
+  EXPECT_TRUE(CutLeafPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1.2, 0)));
+  EXPECT_TRUE(CutLeafPosition(tree, 1, 0, 0.03).isApprox(Eigen::Vector3d(0, 1.3, 0)));
   // A radius longer than the branch: no further than the torso's vertex.
   tree.radius[1] = 0.5;
-  EXPECT_TRUE(HeadPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1, 0)));
-  EXPECT_THROW(HeadPosition(tree, 7, 0, 0.08), std::invalid_argument);
+  EXPECT_TRUE(CutLeafPosition(tree, 1, 0, 0.08).isApprox(Eigen::Vector3d(0, 1, 0)));
+  EXPECT_THROW(CutLeafPosition(tree, 7, 0, 0.08), std::invalid_argument);
 }
 
 TEST(SubjectTest, KneeBendPointsWhereTheKneeGoes) {

@@ -100,9 +100,9 @@ struct PartLabel {
   /// data_vertex is -1 and position is unset.
   bool found = false;
   int data_vertex = -1;
-  /// The data vertex's position; for a head whose leaf a loop cut made
-  /// (where a hand on the head touched it), one leaf radius back along its
-  /// branch, inside the head (HeadPosition).
+  /// The data vertex's position; for a head or hand whose leaf a loop cut
+  /// made (where a hand on the head or face touched it), one leaf radius
+  /// back along its branch, inside the head or hand (CutLeafPosition).
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
 

@@ -144,13 +144,14 @@ std::vector<ShapePeak> FindPeaks(
 /// false (and `tree` unchanged) otherwise.
 bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree);
 
-/// Where the head's label goes: at its leaf (tree vertex index `head`), or,
-/// when a loop cut made that leaf (within `cut_distance` of a cut: where a
-/// hand held on the head touched it), one leaf radius back along the path
-/// towards the torso's vertex (index `torso`; at most to that vertex),
-/// inside the head. Throws
+/// Where a head's or hand's label goes: at its leaf (tree vertex index
+/// `leaf`), or, when a loop cut made that leaf (within `cut_distance` of a
+/// cut: where a hand held on the head or the face touched it), one leaf
+/// radius back along the path towards the torso's vertex (index `torso`; at
+/// most to that vertex), inside the head or the hand. Throws
 /// std::invalid_argument for an index out of range.
-Eigen::Vector3d HeadPosition(const SkeletonTree& tree, int head, int torso, double cut_distance);
+Eigen::Vector3d CutLeafPosition(const SkeletonTree& tree, int leaf, int torso,
+                                double cut_distance);
 
 /// The ids of the leaves of `tree` that look like a folded elbow's point
 /// beside a hand that a loop cut made a leaf, in vertex order: leaves
