@@ -727,9 +727,7 @@ LabelResult LabelSilhouettes(const SilhouetteSet& set, const std::string& source
   result.timings_ms.push_back({"hull", MillisecondsSince(start)});
   result.hull = hull.mesh;
   result.hull_surface_offset = hull.surface_offset;
-  if (hull_options.noisy_surface_offset > hull_options.surface_offset) {
-    result.hull_uncovered_fraction = hull.uncovered_fraction;  // checked
-  }
+  result.hull_uncovered_fraction = hull.uncovered_fraction;  // set when checked
   LabelFromMesh(hull.mesh, options, &result);
   return result;
 }

@@ -715,17 +715,19 @@ TEST(Hull, ErodedSilhouettesGetThePaddedSurface) {
   };
   const HullResult plain_clean = CarveVisualHull(cameras, clean, options);
   const HullResult plain_eroded = CarveVisualHull(cameras, eroded, options);
-  EXPECT_EQ(plain_clean.uncovered_fraction, 0.0);  // not checked without the option
+  EXPECT_FALSE(plain_clean.uncovered_fraction.has_value());  // unchecked without the option
   EXPECT_EQ(plain_eroded.surface_offset, 0.5);
   options.noisy_surface_offset = 1.0;
   const HullResult checked_clean = CarveVisualHull(cameras, clean, options);
   const HullResult checked_eroded = CarveVisualHull(cameras, eroded, options);
   // (The hull compares against the silhouettes with their small holes
   // filled, a few pixels more foreground.)
-  EXPECT_NEAR(checked_clean.uncovered_fraction, uncovered(plain_clean.mesh, clean), 1e-3);
-  EXPECT_NEAR(checked_eroded.uncovered_fraction, uncovered(plain_eroded.mesh, eroded), 1e-3);
-  EXPECT_LT(checked_clean.uncovered_fraction, options.noisy_uncovered);
-  EXPECT_GT(checked_eroded.uncovered_fraction, options.noisy_uncovered);
+  EXPECT_NEAR(checked_clean.uncovered_fraction.value(), uncovered(plain_clean.mesh, clean),
+              1e-3);
+  EXPECT_NEAR(checked_eroded.uncovered_fraction.value(), uncovered(plain_eroded.mesh, eroded),
+              1e-3);
+  EXPECT_LT(checked_clean.uncovered_fraction.value(), options.noisy_uncovered);
+  EXPECT_GT(checked_eroded.uncovered_fraction.value(), options.noisy_uncovered);
   // Clean: the surface as without the check. Eroded: padded by half a
   // voxel, a larger volume, still one closed piece.
   EXPECT_EQ(checked_clean.surface_offset, 0.5);
@@ -733,13 +735,13 @@ TEST(Hull, ErodedSilhouettesGetThePaddedSurface) {
   EXPECT_EQ(checked_eroded.surface_offset, 1.0);
   EXPECT_GT(checked_eroded.mesh_volume, 1.1 * plain_eroded.mesh_volume);
   ExpectClosedSinglePiece(checked_eroded.mesh, "padded");
-  EXPECT_LT(uncovered(checked_eroded.mesh, eroded), checked_eroded.uncovered_fraction);
+  EXPECT_LT(uncovered(checked_eroded.mesh, eroded), checked_eroded.uncovered_fraction.value());
   // Without the holes' filling the fraction is against the masks as given.
   HullOptions unfilled = options;
   unfilled.fill_holes_area = 0;
   HullOptions unfilled_plain = unfilled;
   unfilled_plain.noisy_surface_offset = 0.0;
-  EXPECT_NEAR(CarveVisualHull(cameras, eroded, unfilled).uncovered_fraction,
+  EXPECT_NEAR(CarveVisualHull(cameras, eroded, unfilled).uncovered_fraction.value(),
               uncovered(CarveVisualHull(cameras, eroded, unfilled_plain).mesh, eroded), 1e-12);
   // A "padding" no larger than the surface offset is never applied: the
   // surface stays where it was asked for, unchecked.
@@ -747,7 +749,7 @@ TEST(Hull, ErodedSilhouettesGetThePaddedSurface) {
     HullOptions thick = options;
     thick.surface_offset = offset;
     const HullResult hull = CarveVisualHull(cameras, eroded, thick);
-    EXPECT_EQ(hull.uncovered_fraction, 0.0) << offset;
+    EXPECT_FALSE(hull.uncovered_fraction.has_value()) << offset;
     EXPECT_EQ(hull.surface_offset, offset);
   }
 

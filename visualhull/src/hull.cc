@@ -1618,7 +1618,7 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
       result.uncovered_fraction =
           foreground > 0 ? static_cast<double>(uncovered) / static_cast<double>(foreground) : 0.0;
       const double check_seconds = SecondsSince(check_start);
-      if (result.uncovered_fraction > options.noisy_uncovered) {
+      if (*result.uncovered_fraction > options.noisy_uncovered) {
         HullOptions padded = options;
         padded.surface_offset = options.noisy_surface_offset;
         const SurfaceOutcome first = std::move(surface);

@@ -189,10 +189,10 @@ struct HullResult {
   /// With HullOptions::noisy_surface_offset above surface_offset: the
   /// fraction of the
   /// silhouettes' foreground pixels (holes filled) that the surface at
-  /// surface_offset left uncovered, rendered back into the views (0
+  /// surface_offset left uncovered, rendered back into the views (unset
   /// otherwise), and the offset of the surface kept (surface_spacing,
   /// surface_passes and max_vertices_exceeded describe its extraction).
-  double uncovered_fraction = 0.0;
+  std::optional<double> uncovered_fraction;
   double surface_offset = 0.0;
   /// Threads used.
   int num_threads = 0;
