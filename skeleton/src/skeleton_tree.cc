@@ -539,16 +539,12 @@ SkeletonTree WithLeafAt(const SkeletonTree& tree, const Eigen::Vector3d& at, dou
       }
     }
   }
-  std::vector<int> degree(data.NumVertices(), 0);
-  for (const TreeEdge& edge : data.Edges()) {
-    ++degree[data.IndexOf(edge.u)];
-    ++degree[data.IndexOf(edge.v)];
-  }
+  const std::vector<std::vector<TreeNeighbor>> adjacency = data.Adjacency();
   const TreeEdge& split_edge = data.Edge(best_edge);
   std::vector<Eigen::Vector3d> split = tree.polylines[best_edge];
   const int end_id = best_point == 0 ? split_edge.u : split_edge.v;
   bool at_vertex = best_point == 0 || best_point + 1 == split.size();
-  if (at_vertex && degree[data.IndexOf(end_id)] == 1) {
+  if (at_vertex && adjacency[data.IndexOf(end_id)].size() == 1) {
     // A leaf stays a leaf: the new one branches off its edge at the next
     // point in (the middle of the edge when it has no other).
     if (split.size() == 2) split.insert(split.begin() + 1, 0.5 * (split[0] + split[1]));
