@@ -124,7 +124,12 @@ void PrintResult(std::ostream& out, const LabelResult& result, const std::string
   out << std::setprecision(1) << "  cost " << 100 * c.relative_cost
       << "% of the model, margin " << 100 * c.relative_margin << "%; sides: hands "
       << std::setprecision(3) << c.hands_side_margin << ", feet " << c.feet_side_margin
-      << " of the height apart\n  time (ms):";
+      << " of the height apart\n";
+  if (!result.contact_leaves.empty()) {
+    out << "  feet at the shape's ground contacts (the skeleton has no legs the body model "
+           "fits; see labels.json, candidates.added_leaves)\n";
+  }
+  out << "  time (ms):";
   double total = 0;
   for (const auto& [stage, ms] : result.timings_ms) {
     out << " " << stage << " " << std::setprecision(1) << ms;

@@ -313,37 +313,65 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // The distance is of the shape's height as measured, the same for every
   // trial height below and for the final alignment: one list per candidate.
   const double measured_height = subject.height;  // before the trial heights
-  std::vector<AlignmentConstraints> off_cuts(candidates.size());
-  if (head_id >= 0) {
-    for (size_t i = 0; i < candidates.size(); ++i) {
-      for (const int leaf : LeavesNearCuts(candidates[i], 0.04 * measured_height)) {
-        off_cuts[i].forbidden.push_back({head_id, leaf});
-      }
-    }
-  }
-  // A hand on a folded elbow's point beside a loop-cut leaf
-  // (SpursBesideCutLeaves: 0.04 x height from the cuts, at least 0.03 x
-  // height thick) costs 0.06 x height more: each such candidate is also
-  // aligned with the hands kept off those leaves, and costs the least of
-  // that and its plain cost plus the price. The elbow's branch and the
-  // hand's are of about the same length on a folded arm, so the plain
-  // alignment picks either; a real hand beside a cut stub (an arm bridged
-  // to the body) is thin, or much cheaper than the alternative. (Measured
-  // on cached skeletons: prices of 0.06 to 0.12 x height within a point of
-  // each other; without the thickness bound the rule gains less than half
-  // as much.)
-  std::vector<AlignmentConstraints> off_spurs = off_cuts;
-  std::vector<bool> has_spurs(candidates.size(), false);
+  // The leaves added at ground contacts (the blobs' fallback below), per
+  // candidate; the height of the junction they hang from; the candidate's
+  // own leaves that reach a contact.
+  std::vector<std::vector<int>> contact_leaves(candidates.size());
+  std::vector<double> contact_height(candidates.size());
+  std::vector<std::vector<int>> grounded_leaves(candidates.size());
+  std::vector<AlignmentConstraints> off_cuts;
+  std::vector<AlignmentConstraints> off_spurs;
+  std::vector<bool> has_spurs;
   const double spur_price = EdgeCost(options.cost, 0.06 * measured_height, 0.0);
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    for (const int leaf :
-         SpursBesideCutLeaves(candidates[i], 0.04 * measured_height, 0.03 * measured_height)) {
-      for (const TreeVertex& p : pattern.Vertices()) {
-        if (PartType(p.label) == "hand") off_spurs[i].forbidden.push_back({p.id, leaf});
+  const auto make_rules = [&]() {
+    off_cuts.assign(candidates.size(), AlignmentConstraints());
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (head_id >= 0) {
+        for (const int leaf : LeavesNearCuts(candidates[i], 0.04 * measured_height)) {
+          off_cuts[i].forbidden.push_back({head_id, leaf});
+        }
       }
-      has_spurs[i] = true;
+      // The feet on the leaves added at the ground contacts and nowhere
+      // else, neither the head nor a hand on a leaf at the ground, and the
+      // legs hanging from the torso or below it.
+      if (contact_leaves[i].empty()) continue;
+      const std::set<int> added(contact_leaves[i].begin(), contact_leaves[i].end());
+      const std::set<int> grounded(grounded_leaves[i].begin(), grounded_leaves[i].end());
+      for (const TreeVertex& d : candidates[i].tree.Vertices()) {
+        for (const TreeVertex& p : pattern.Vertices()) {
+          const bool foot = PartType(p.label) == "foot";
+          if (foot != (added.count(d.id) > 0) ||
+              (!foot && !PartType(p.label).empty() && grounded.count(d.id)) ||
+              (p.id == torso_id && d.position && height_of(d) < contact_height[i])) {
+            off_cuts[i].forbidden.push_back({p.id, d.id});
+          }
+        }
+      }
     }
-  }
+    // A hand on a folded elbow's point beside a loop-cut leaf
+    // (SpursBesideCutLeaves: 0.04 x height from the cuts, at least 0.03 x
+    // height thick) costs 0.06 x height more: each such candidate is also
+    // aligned with the hands kept off those leaves, and costs the least of
+    // that and its plain cost plus the price. The elbow's branch and the
+    // hand's are of about the same length on a folded arm, so the plain
+    // alignment picks either; a real hand beside a cut stub (an arm bridged
+    // to the body) is thin, or much cheaper than the alternative. (Measured
+    // on cached skeletons: prices of 0.06 to 0.12 x height within a point of
+    // each other; without the thickness bound the rule gains less than half
+    // as much.)
+    off_spurs = off_cuts;
+    has_spurs.assign(candidates.size(), false);
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      for (const int leaf :
+           SpursBesideCutLeaves(candidates[i], 0.04 * measured_height, 0.03 * measured_height)) {
+        for (const TreeVertex& p : pattern.Vertices()) {
+          if (PartType(p.label) == "hand") off_spurs[i].forbidden.push_back({p.id, leaf});
+        }
+        has_spurs[i] = true;
+      }
+    }
+  };
+  make_rules();
   // Candidate i's cost under `a`; `off` tells whether the hands' staying
   // off the spurs won.
   const auto candidate_cost = [&](Aligner& a, const WeightedTree& data, size_t i, bool& off) {
@@ -427,36 +455,135 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     return true;
   };
-  Fit fit = fit_models(BodyProportions());
-  result->pattern = options.pattern ? *options.pattern : BodyModel(fit.height);
-  AlignmentConstraints candidate_rules;
-  result->alignment = align_fit(fit, result->pattern, &candidate_rules);
-  // Short legs: when the body model leaves an extremity unlabelled (it
-  // deleted a leg rather than stretch it over a short one), a model whose
-  // legs are a third as long (the trunk longer by as much: the same
-  // shoulder height) is fitted too, and wins when it fits better and labels
-  // every extremity. Legs joined in the mesh down to the ankles (Rigged
-  // Figure's rest pose) or a cartoon's stubs give such a tree. (Tried as a
-  // free choice among all fits, the short model lost 5-6 points on
-  // generated subjects.)
-  constexpr double kShortLegScale = 1.0 / 3.0;
-  if (!options.pattern && !all_found(result->pattern, result->alignment, fit.candidate)) {
-    BodyProportions short_legs;
-    short_legs.leg = kShortLegScale * short_legs.leg;
-    short_legs.trunk = BodyProportions().trunk + BodyProportions().leg - short_legs.leg;
-    const Fit short_fit = fit_models(short_legs);
-    if (short_fit.relative < fit.relative) {
-      const WeightedTree short_model = BodyModel(short_fit.height, short_legs);
-      AlignmentConstraints short_rules;
-      const Alignment short_alignment = align_fit(short_fit, short_model, &short_rules);
-      if (all_found(short_model, short_alignment, short_fit.candidate)) {
-        fit = short_fit;
-        result->pattern = short_model;
-        result->alignment = short_alignment;
-        candidate_rules = short_rules;
+  // The fit of the body model (and of the short-legged one, see below) to
+  // the candidates as they are.
+  struct Choice {
+    Fit fit;
+    WeightedTree model;
+    Alignment alignment;
+    AlignmentConstraints rules;  // the chosen candidate's
+  };
+  const auto choose = [&]() {
+    Choice choice;
+    choice.fit = fit_models(BodyProportions());
+    choice.model = options.pattern ? *options.pattern : BodyModel(choice.fit.height);
+    choice.alignment = align_fit(choice.fit, choice.model, &choice.rules);
+    // Short legs: when the body model leaves an extremity unlabelled (it
+    // deleted a leg rather than stretch it over a short one), a model whose
+    // legs are a third as long (the trunk longer by as much: the same
+    // shoulder height) is fitted too, and wins when it fits better and
+    // labels every extremity. Legs joined in the mesh down to the ankles
+    // (Rigged Figure's rest pose) or a cartoon's stubs give such a tree.
+    // (Tried as a free choice among all fits, the short model lost 5-6
+    // points on generated subjects.)
+    constexpr double kShortLegScale = 1.0 / 3.0;
+    if (!options.pattern && !all_found(choice.model, choice.alignment, choice.fit.candidate)) {
+      BodyProportions short_legs;
+      short_legs.leg = kShortLegScale * short_legs.leg;
+      short_legs.trunk = BodyProportions().trunk + BodyProportions().leg - short_legs.leg;
+      Choice short_choice;
+      short_choice.fit = fit_models(short_legs);
+      if (short_choice.fit.relative < choice.fit.relative) {
+        short_choice.model = BodyModel(short_choice.fit.height, short_legs);
+        short_choice.alignment =
+            align_fit(short_choice.fit, short_choice.model, &short_choice.rules);
+        if (all_found(short_choice.model, short_choice.alignment, short_choice.fit.candidate)) {
+          choice = std::move(short_choice);
+        }
+      }
+    }
+    return choice;
+  };
+  Choice choice = choose();
+  // Blobs: when the tree chosen has no leaf within 0.15 x height of the
+  // floor, or its fit is poor, the shape's ground contacts
+  // (FindGroundContacts: troughs of at least 0.05 x height, two or more)
+  // become leaves hanging from one junction (AddGroundContactLeaves), each
+  // candidate tree giving one more candidate per junction. On those the
+  // feet go to the added leaves and nowhere else, neither the head nor a
+  // hand goes to a leaf at the ground, and the torso is not below the
+  // junction the legs hang from. The model is fitted again to all the
+  // candidates, the plain ones among them; the new fit wins when it labels
+  // every extremity and the old did not, or labels as many at less cost. A
+  // body whose legs are lobes (Greenman: 2.7 m wide, its feet the corners
+  // of its body) flows into a skeleton with the head and the arms alone,
+  // and the body model took the hands for the feet. (Hung from the
+  // junction nearest to where the flow took a contact, or from the
+  // thickest, the feet went to a stub's junction on an arm or to the
+  // head's in one run of Greenman's in ten; with the torso free to lie
+  // below their junction, the head's won in 4 runs of 16. Tried also when
+  // an extremity was not found, it put hands on legs in 2 of 400 generated
+  // frames.) Measured: no frame of 600 + 400 generated subjects (8 views,
+  // clean), 200 under mild or strong noise, or 200 at 4 or 6 views is
+  // changed, on cached skeletons.
+  const auto labels_all = [&](const Choice& c) {
+    return all_found(c.model, c.alignment, c.fit.candidate);
+  };
+  bool legless = true;  // no leaf of the chosen tree within 0.15 x height of the floor
+  {
+    const WeightedTree& tree = candidates[choice.fit.candidate].tree;
+    const std::vector<std::vector<TreeNeighbor>> adjacency = tree.Adjacency();
+    for (int i = 0; i < tree.NumVertices(); ++i) {
+      const TreeVertex& d = tree.Vertex(i);
+      if (adjacency[i].size() == 1 && d.position &&
+          height_of(d) < floor + 0.15 * measured_height) {
+        legless = false;
       }
     }
   }
+  if ((choice.fit.relative > kPoorFitRelativeCost || legless) && options.up_prior &&
+      !options.pattern) {
+    const std::vector<ShapePeak> contacts =
+        FindGroundContacts(result->skeleton, mesh.vertices, mesh.faces, subject.up,
+                           measured_height, 0.05 * measured_height);
+    std::vector<Eigen::Vector3d> points;
+    for (const ShapePeak& contact : contacts) points.push_back(contact.point);
+    const size_t num_plain = candidates.size();
+    for (size_t i = 0; i < num_plain && contacts.size() >= 2; ++i) {
+      const std::vector<std::vector<TreeNeighbor>> adjacency = candidates[i].tree.Adjacency();
+      for (int j = 0; j < candidates[i].tree.NumVertices(); ++j) {
+        const TreeVertex& junction = candidates[i].tree.Vertex(j);
+        if (adjacency[j].size() < 3 || !junction.position ||
+            j >= static_cast<int>(candidates[i].radius.size())) {
+          continue;
+        }
+        SkeletonTree hung = candidates[i];
+        std::vector<int> reaching = LeavesReachingAny(hung, points, measured_height);
+        std::vector<int> leaves = AddGroundContactLeaves(contacts, ToEigen(*junction.position),
+                                                         candidates[i].radius[j], &hung);
+        if (leaves.empty()) continue;
+        contact_height.push_back(height_of(junction));  // before candidates grow
+        candidates.push_back(std::move(hung));
+        contact_leaves.push_back(std::move(leaves));
+        grounded_leaves.push_back(std::move(reaching));
+      }
+    }
+    if (candidates.size() > num_plain) {
+      const size_t plain_fits = result->height_fits.size();
+      make_rules();
+      Choice grounded = choose();
+      // Labelling every extremity first, then the fit.
+      const bool all = labels_all(grounded);
+      if (all > labels_all(choice) ||
+          (all == labels_all(choice) && grounded.fit.relative < choice.fit.relative)) {
+        choice = std::move(grounded);
+        result->height_fits.erase(result->height_fits.begin(),
+                                  result->height_fits.begin() + plain_fits);
+        result->contact_leaves = contact_leaves[choice.fit.candidate];
+      } else {
+        candidates.resize(num_plain);
+        contact_leaves.resize(num_plain);
+        contact_height.resize(num_plain);
+        grounded_leaves.resize(num_plain);
+        make_rules();
+        result->height_fits.resize(plain_fits);
+      }
+    }
+  }
+  const Fit& fit = choice.fit;
+  result->pattern = std::move(choice.model);
+  result->alignment = std::move(choice.alignment);
+  const AlignmentConstraints& candidate_rules = choice.rules;
   subject.height = fit.height;
   Aligner aligner(result->pattern, align_options);
   result->candidate_costs = fit.costs;
@@ -619,7 +746,12 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     if (base && base->found) {
       const double start = 0.04 * subject.height;
       const double end = 0.16 * subject.height;
-      const int from = data.IndexOf(base->data_vertex);
+      // From where the two limbs' paths part: a torso placed above the
+      // junction the arms leave (a blob's head) would otherwise sample the
+      // path they share, which tells no side.
+      const int from = BranchVertex(result->tree, data.IndexOf(base->data_vertex),
+                                    data.IndexOf(left->data_vertex),
+                                    data.IndexOf(right->data_vertex));
       const Eigen::Vector3d left_root =
           PointsAlongPath(result->tree, from, data.IndexOf(left->data_vertex), start, end);
       const Eigen::Vector3d right_root =

@@ -152,10 +152,13 @@ std::string LabelsJson(const LabelResult& result, int indent) {
   }
   json["source"] = source;
   Json added = Json::array();
+  const std::set<int> contacts(result.contact_leaves.begin(), result.contact_leaves.end());
   for (const int id : result.tree.added_leaves) {
     const int index = result.tree.tree.IndexOf(id);
     if (index >= 0 && result.tree.tree.Vertex(index).position) {
-      added.push_back({{"id", id}, {"position", *result.tree.tree.Vertex(index).position}});
+      added.push_back({{"id", id},
+                       {"position", *result.tree.tree.Vertex(index).position},
+                       {"at", contacts.count(id) ? "ground contact" : "peak"}});
     }
   }
   json["candidates"] = {{"count", result.candidate_costs.size()},
@@ -335,18 +338,23 @@ std::string InspectLabelsJson(const std::string& text, const std::string& source
         << ", facing " << vec(subject["facing"]) << " ("
         << subject.value("facing_source", std::string()) << ")\n";
     // Leaves the peaks added (`label`), and the candidate trees.
-    std::set<int> added;
+    std::map<int, std::string> added;  // id -> where: "peak" or "ground contact"
     const Json candidates = json.contains("candidates") ? json["candidates"] : Json::object();
     if (candidates.contains("added_leaves")) {
-      for (const Json& leaf : candidates["added_leaves"]) added.insert(leaf["id"].get<int>());
+      for (const Json& leaf : candidates["added_leaves"]) {
+        added[leaf["id"].get<int>()] = leaf.value("at", std::string("peak"));
+      }
     }
+    int num_contacts = 0;
+    for (const auto& [id, at] : added) num_contacts += at == "ground contact";
     out << "labels:\n";
     for (const auto& [name, label] : require("labels").items()) {
       out << "  " << std::left << std::setw(11) << name << std::right;
       if (label.value("found", false)) {
         const int vertex = label["data_vertex"].get<int>();
+        const auto leaf = added.find(vertex);
         out << " " << vec(label["position"]) << "  data vertex " << vertex
-            << (added.count(vertex) ? " (a peak's leaf)" : "") << "\n";
+            << (leaf == added.end() ? "" : " (a " + leaf->second + "'s leaf)") << "\n";
       } else {
         out << " not found\n";
       }
@@ -354,8 +362,10 @@ std::string InspectLabelsJson(const std::string& text, const std::string& source
     if (candidates.contains("count")) {
       out << "trees: " << candidates["count"].get<int>() << " candidate(s) ("
           << candidates.value("loops_broken", 0) << " loop(s) broken), chose "
-          << candidates.value("index", 0) << "; " << added.size()
-          << " leaf(s) added at the shape's peaks\n";
+          << candidates.value("index", 0) << "; " << added.size() - num_contacts
+          << " leaf(s) added at the shape's peaks";
+      if (num_contacts > 0) out << ", " << num_contacts << " at its ground contacts (the feet)";
+      out << "\n";
     }
     const Json& c = require("confidence");
     out << "confidence: cost " << std::setprecision(4) << c["cost"].get<double>() << " ("

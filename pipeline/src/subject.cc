@@ -90,6 +90,29 @@ std::vector<Eigen::Vector3d> PathPolyline(const SkeletonTree& tree, int from, in
   return path;
 }
 
+// The vertices that share an edge with each of the `n` vertices (repeated
+// once per face); throws std::invalid_argument naming `caller` for a face
+// index outside [0, n).
+std::vector<std::vector<int>> MeshNeighbours(
+    int n, const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces,
+    const char* caller) {
+  std::vector<std::vector<int>> neighbours(n);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces(f, k);
+      const int b = faces(f, (k + 1) % 3);
+      if (a < 0 || a >= n || b < 0 || b >= n) {
+        throw std::invalid_argument(std::string(caller) + ": face " + std::to_string(f) +
+                                    " has a vertex index outside [0, " + std::to_string(n) +
+                                    ")");
+      }
+      neighbours[a].push_back(b);
+      neighbours[b].push_back(a);
+    }
+  }
+  return neighbours;
+}
+
 }  // namespace
 
 FacingEstimate EstimateFacingFromFeet(
@@ -271,20 +294,7 @@ std::vector<ShapePeak> FindPeaks(
   const int n = static_cast<int>(vertices.rows());
   std::vector<ShapePeak> peaks;
   if (n == 0) return peaks;
-  std::vector<std::vector<int>> neighbours(n);
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = faces(f, k);
-      const int b = faces(f, (k + 1) % 3);
-      if (a < 0 || a >= n || b < 0 || b >= n) {
-        throw std::invalid_argument("FindPeaks: face " + std::to_string(f) +
-                                    " has a vertex index outside [0, " + std::to_string(n) +
-                                    ")");
-      }
-      neighbours[a].push_back(b);
-      neighbours[b].push_back(a);
-    }
-  }
+  const std::vector<std::vector<int>> neighbours = MeshNeighbours(n, faces, "FindPeaks");
   // Prominence by a sweep from the top down: each vertex joins the regions
   // of its neighbours already swept; where two regions meet, the one with
   // the lower summit ends there, its summit's prominence the drop to here.
@@ -324,6 +334,7 @@ std::vector<ShapePeak> FindPeaks(
   for (int v = 0; v < n; ++v) {
     if (owner[v] < 0 || (v != order.front() && prominence[v] < min_prominence)) continue;
     ShapePeak peak;
+    peak.vertex = v;
     peak.point = vertices.row(v).transpose();
     peak.prominence = prominence[v];
     peak.at = skeleton.positions[owner[v]];
@@ -340,21 +351,93 @@ std::vector<ShapePeak> FindPeaks(
   return peaks;
 }
 
-bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree) {
-  if (tree->tree.NumEdges() == 0) return false;
-  const std::vector<std::vector<TreeNeighbor>> adjacency = tree->tree.Adjacency();
-  const std::set<int> added(tree->added_leaves.begin(), tree->added_leaves.end());
-  for (int i = 0; i < tree->tree.NumVertices(); ++i) {
-    const TreeVertex& vertex = tree->tree.Vertex(i);
+std::vector<int> LeavesReachingAny(const SkeletonTree& tree,
+                                   const std::vector<Eigen::Vector3d>& points, double height) {
+  std::vector<int> reaching;
+  const std::vector<std::vector<TreeNeighbor>> adjacency = tree.tree.Adjacency();
+  const std::set<int> added(tree.added_leaves.begin(), tree.added_leaves.end());
+  for (int i = 0; i < tree.tree.NumVertices(); ++i) {
+    const TreeVertex& vertex = tree.tree.Vertex(i);
     if (adjacency[i].size() != 1 || !vertex.position) continue;
-    // A leaf reaches as far as its ball; one added for a peak, as far as
-    // its peak (kPeakInset).
-    double reach = i < static_cast<int>(tree->radius.size()) ? tree->radius[i] : 0.0;
+    double reach = i < static_cast<int>(tree.radius.size()) ? tree.radius[i] : 0.0;
     if (added.count(vertex.id)) reach = std::max(reach, kPeakInset * height);
-    if ((ToEigen(*vertex.position) - peak.point).norm() <= reach + 0.03 * height) return false;
+    for (const Eigen::Vector3d& point : points) {
+      if ((ToEigen(*vertex.position) - point).norm() <= reach + 0.03 * height) {
+        reaching.push_back(vertex.id);
+        break;
+      }
+    }
+  }
+  return reaching;
+}
+
+bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree) {
+  if (tree->tree.NumEdges() == 0 || !LeavesReachingAny(*tree, {peak.point}, height).empty()) {
+    return false;
   }
   *tree = WithLeafAt(*tree, peak.at, peak.at_radius, peak.leaf, 0.0);
   return true;
+}
+
+std::vector<ShapePeak> FindGroundContacts(
+    const CurveSkeleton& skeleton,
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertices,
+    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
+    double height, double min_prominence) {
+  const Eigen::Vector3d u = up.normalized();
+  std::vector<ShapePeak> contacts =
+      FindPeaks(skeleton, vertices, faces, -u, height, min_prominence);
+  if (contacts.empty()) return contacts;
+  const int n = static_cast<int>(vertices.rows());
+  const std::vector<std::vector<int>> neighbours = MeshNeighbours(n, faces, "FindGroundContacts");
+  const Eigen::VectorXd h = vertices * u;
+  for (ShapePeak& contact : contacts) {
+    // The sole: the vertices joined to the trough through vertices at most
+    // kSoleHeight x height above it.
+    const int trough = contact.vertex;
+    const double top = h[trough] + kSoleHeight * height;
+    std::vector<int> sole = {trough};
+    std::vector<bool> seen(n, false);
+    seen[trough] = true;
+    for (size_t i = 0; i < sole.size(); ++i) {
+      for (const int w : neighbours[sole[i]]) {
+        if (seen[w] || h[w] > top) continue;
+        seen[w] = true;
+        sole.push_back(w);
+      }
+    }
+    // The largest ball resting on the sole: at a sole vertex p, the ball of
+    // centre p + r up holds no vertex q inside when r <= |p - q|^2 / (2
+    // (q - p).up) for every q above p (none lower can be inside).
+    double best_radius = -1.0;
+    for (const int p : sole) {
+      const Eigen::Vector3d at = vertices.row(p).transpose();
+      double radius = 0.5 * height;
+      for (int q = 0; q < n; ++q) {
+        const double rise = h[q] - h[p];
+        if (rise <= 0) continue;
+        radius = std::min(radius, (vertices.row(q).transpose() - at).squaredNorm() / (2 * rise));
+      }
+      if (radius > best_radius) {
+        best_radius = radius;
+        contact.leaf = at + radius * u;
+      }
+    }
+    contact.leaf_radius = best_radius;
+  }
+  return contacts;
+}
+
+std::vector<int> AddGroundContactLeaves(const std::vector<ShapePeak>& contacts,
+                                        const Eigen::Vector3d& at, double at_radius,
+                                        SkeletonTree* tree) {
+  std::vector<int> added;
+  if (tree->tree.NumEdges() == 0) return added;
+  for (const ShapePeak& contact : contacts) {
+    *tree = WithLeafAt(*tree, at, at_radius, contact.leaf, contact.leaf_radius);
+    added.push_back(tree->added_leaves.back());
+  }
+  return added;
 }
 
 Eigen::Vector3d CutLeafPosition(const SkeletonTree& tree, int leaf, int torso,
@@ -411,6 +494,38 @@ LegsFacing FacingFromFeetAndKnees(const FacingEstimate& feet, int num_feet,
     legs.estimate.found = true;
   }
   return legs;
+}
+
+int BranchVertex(const SkeletonTree& tree, int from, int a, int b) {
+  const int n = tree.tree.NumVertices();
+  for (const int v : {from, a, b}) {
+    if (v < 0 || v >= n) {
+      throw std::invalid_argument("BranchVertex: vertex index outside [0, " + std::to_string(n) +
+                                  ")");
+    }
+  }
+  // Parents towards `from`, breadth-first.
+  const std::vector<std::vector<TreeNeighbor>> adjacency = tree.tree.Adjacency();
+  std::vector<int> parent(n, -1);
+  parent[from] = from;
+  std::vector<int> queue = {from};
+  for (size_t q = 0; q < queue.size(); ++q) {
+    for (const TreeNeighbor& next : adjacency[queue[q]]) {
+      if (parent[next.vertex] >= 0) continue;
+      parent[next.vertex] = queue[q];
+      queue.push_back(next.vertex);
+    }
+  }
+  std::vector<bool> on_path(n, false);  // from `a` back to `from`
+  for (int v = a; parent[v] >= 0; v = parent[v]) {
+    on_path[v] = true;
+    if (v == from) break;
+  }
+  for (int v = b; parent[v] >= 0; v = parent[v]) {
+    if (on_path[v]) return v;
+    if (v == from) break;
+  }
+  return from;  // not connected: the paths part at the start
 }
 
 Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, double start,

@@ -3,6 +3,7 @@
 // write and how they agree, sequence mode with a broken frame, and bad input.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -183,6 +184,48 @@ TEST_F(LabelCliTest, HullOffsetIsRecordedAndCheckedForRange) {
   ExpectOneLineError(Run("label " + Quoted(base / "views") + " --hull-offset 5 --out " +
                          Quoted(dir_ / "offset_5")),
                      "--hull-offset", "not in range");
+}
+
+TEST_F(LabelCliTest, ABlobStandsOnItsGroundContacts) {
+  // Five overlapping boxes (a body, a head, arms straight out, two low
+  // lobes for legs; see LabelTest.ABlobWhoseLegsAreLobesStandsOnItsFeet),
+  // one OBJ that --repair makes one closed surface.
+  std::string obj;
+  int base = 1;
+  const double boxes[5][6] = {{-0.6, 0.15, -0.4, 0.6, 1.3, 0.4},
+                              {-0.5, 1.3, -0.35, 0.5, 2.0, 0.35},
+                              {-1.3, 0.6, -0.15, 1.3, 0.85, 0.15},
+                              {0.12, 0.0, -0.35, 0.6, 0.3, 0.35},
+                              {-0.6, 0.0, -0.35, -0.12, 0.3, 0.35}};
+  for (const auto& b : boxes) {
+    for (int i = 0; i < 8; ++i) {
+      obj += "v " + std::to_string(b[(i & 1) ? 3 : 0]) + " " + std::to_string(b[(i & 2) ? 4 : 1]) +
+             " " + std::to_string(b[(i & 4) ? 5 : 2]) + "\n";
+    }
+    for (const auto& q : {std::array<int, 4>{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                          {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}}) {
+      obj += "f " + std::to_string(base + q[0]) + " " + std::to_string(base + q[1]) + " " +
+             std::to_string(base + q[2]) + "\nf " + std::to_string(base + q[0]) + " " +
+             std::to_string(base + q[2]) + " " + std::to_string(base + q[3]) + "\n";
+    }
+    base += 8;
+  }
+  const fs::path mesh = Write("blob.obj", obj);
+  const RunResult run = Run("label-mesh " + Quoted(mesh) + " --repair --facing 0,0,1 " +
+                            "--no-overlays --out " + Quoted(dir_ / "blob"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("feet at the shape's ground contacts"), std::string::npos) << run.out;
+  const nlohmann::json labels = nlohmann::json::parse(Slurp(dir_ / "blob" / "labels.json"));
+  int contacts = 0;
+  for (const auto& leaf : labels["candidates"]["added_leaves"]) {
+    contacts += leaf["at"] == "ground contact";
+  }
+  EXPECT_EQ(contacts, 2);
+  EXPECT_GT(labels["labels"]["left_foot"]["position"][0].get<double>(), 0.12);
+  EXPECT_LT(labels["labels"]["right_foot"]["position"][0].get<double>(), -0.12);
+  const RunResult inspect = Run("inspect " + Quoted(dir_ / "blob" / "labels.json"));
+  EXPECT_NE(inspect.out.find("2 at its ground contacts (the feet)"), std::string::npos)
+      << inspect.out;
 }
 
 TEST_F(LabelCliTest, MeshThatDoesNotParseIsOneLine) {

@@ -10,8 +10,10 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,7 @@
 #include "poseinit/visualhull/render.h"
 #include "poseinit/visualhull/rig.h"
 #include "poseinit/visualhull/synthetic_human.h"
+#include "../visualhull/test_meshes.h"
 
 namespace poseinit {
 namespace {
@@ -97,6 +100,16 @@ void ExpectConsistent(const LabelResult& result) {
       EXPECT_NEAR(off, 0.0, 1e-12) << label.name;
     }
   }
+  // Leaves at ground contacts are added leaves, and carry feet only.
+  for (const int leaf : result.contact_leaves) {
+    EXPECT_NE(std::find(result.tree.added_leaves.begin(), result.tree.added_leaves.end(), leaf),
+              result.tree.added_leaves.end());
+    for (const PartLabel& label : result.labels) {
+      if (label.found && label.data_vertex == leaf) {
+        EXPECT_EQ(ExtremityType(label.name), "foot") << label.name;
+      }
+    }
+  }
   EXPECT_GE(result.confidence.margin, 0.0);
   EXPECT_NEAR(result.confidence.relative_cost,
               result.confidence.cost / result.confidence.pattern_weight, 1e-12);
@@ -121,6 +134,7 @@ void ExpectTwoOfThree(const std::string& what, const GroundTruth& truth,
   while (successes < 2 && failures < 2) {
     const LabelResult result = label();
     ExpectConsistent(result);
+    EXPECT_TRUE(result.contact_leaves.empty()) << what << ": its skeleton has legs";
     const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
     const bool ok = score.success && score.side_correct &&
                     result.subject.facing.dot(true_facing) > 0.9;
@@ -376,6 +390,64 @@ TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
   LabelOptions no_prior;
   no_prior.up_prior = false;
   EXPECT_TRUE(LabelSilhouettes(views, "no prior", no_prior).tree.added_leaves.empty());
+}
+
+// A cartoon blob whose legs are lobes of its body (after Greenman): a body
+// 1.2 wide, a head above it, arms straight out at mid-height, and under the
+// body two lobes 0.3 high with a notch 0.15 high between them. The curve
+// skeleton has the head and the arms but no legs, and the body model alone
+// fits it poorly; the feet then go to leaves at the two ground contacts.
+TEST(LabelTest, ABlobWhoseLegsAreLobesStandsOnItsFeet) {
+  using testing_meshes::Concatenate;
+  using testing_meshes::MakeBox;
+  TriangleMesh blob = MakeBox({-0.6, 0.15, -0.4}, {0.6, 1.3, 0.4});
+  blob = Concatenate(blob, MakeBox({-0.5, 1.3, -0.35}, {0.5, 2.0, 0.35}));
+  blob = Concatenate(blob, MakeBox({-1.3, 0.6, -0.15}, {1.3, 0.85, 0.15}));
+  blob = Concatenate(blob, MakeBox({0.12, 0.0, -0.35}, {0.6, 0.3, 0.35}));
+  blob = Concatenate(blob, MakeBox({-0.6, 0.0, -0.35}, {-0.12, 0.3, 0.35}));
+  LabelOptions options;
+  options.mesh_prep.repair = true;         // overlapping boxes: one closed surface
+  options.facing = Eigen::Vector3d(0, 0, 1);  // left is +x
+  const LabelResult result = LabelMesh(blob, "blob", options);
+  ExpectConsistent(result);
+  // The chosen tree is one with leaves at the ground contacts, added after
+  // the candidates as the skeleton gave them.
+  ASSERT_EQ(result.contact_leaves.size(), 2u);
+  EXPECT_GE(result.candidate_index, 1);
+  const auto at = [&](const std::string& name) {
+    const PartLabel* label = result.Find(name);
+    EXPECT_TRUE(label && label->found) << name;
+    return label && label->found ? label->position : Eigen::Vector3d(0, -10, 0);
+  };
+  for (const double side : {1.0, -1.0}) {
+    const std::string name = side > 0 ? "left" : "right";
+    // The foot in its lobe, above its sole, on its leaf.
+    const Eigen::Vector3d foot = at(name + "_foot");
+    EXPECT_GT(side * foot.x(), 0.12) << name << " foot " << foot.transpose();
+    EXPECT_LT(side * foot.x(), 0.6) << name << " foot " << foot.transpose();
+    EXPECT_GT(foot.y(), 0.05) << name << " foot " << foot.transpose();
+    EXPECT_LT(foot.y(), 0.45) << name << " foot " << foot.transpose();
+    const int data_vertex = result.Find(name + "_foot")->data_vertex;
+    EXPECT_NE(std::find(result.contact_leaves.begin(), result.contact_leaves.end(), data_vertex),
+              result.contact_leaves.end());
+    // The hand at its arm's end.
+    const Eigen::Vector3d hand = at(name + "_hand");
+    EXPECT_GT(side * hand.x(), 0.9) << name << " hand " << hand.transpose();
+    EXPECT_NEAR(hand.y(), 0.72, 0.15) << name << " hand " << hand.transpose();
+  }
+  EXPECT_GT(at("head").y(), 1.3);
+  // labels.json says where the leaves came from, and inspect names them.
+  const std::string json = LabelsJson(result);
+  EXPECT_NE(json.find("\"ground contact\""), std::string::npos);
+  const std::string inspected = InspectLabelsJson(json, "blob");
+  EXPECT_NE(inspected.find("(a ground contact's leaf)"), std::string::npos) << inspected;
+  EXPECT_NE(inspected.find("2 at its ground contacts (the feet)"), std::string::npos)
+      << inspected;
+  // Without the up prior, whose upright subject standing on its feet the
+  // contacts assume, no leaf is added.
+  LabelOptions no_prior = options;
+  no_prior.up_prior = false;
+  EXPECT_TRUE(LabelMesh(blob, "blob", no_prior).contact_leaves.empty());
 }
 
 TEST(LabelTest, EmptyHullIsOneClearError) {
@@ -688,6 +760,26 @@ TEST(SubjectTest, PointsAlongPathFollowTheSkeleton) {
   EXPECT_THROW(PointsAlongPath(tree, 0, 4, 0.1, 0.2), std::invalid_argument);
 }
 
+TEST(SubjectTest, BranchVertexIsWhereTwoPathsPart) {
+  // 0 - 1 - 2, and 2 forks to 3 and 4 (ids 10 + index: indices are used).
+  SkeletonTree tree;
+  for (int i = 0; i < 5; ++i) {
+    tree.tree.AddVertex(10 + i, i == 2 ? "junction" : "leaf",
+                        std::array<double, 3>{static_cast<double>(i), 0, 0});
+  }
+  tree.tree.AddEdge(10, 11, 1.0);
+  tree.tree.AddEdge(11, 12, 1.0);
+  tree.tree.AddEdge(12, 13, 1.0);
+  tree.tree.AddEdge(12, 14, 1.0);
+  EXPECT_EQ(BranchVertex(tree, 0, 3, 4), 2);  // a torso above the junction
+  EXPECT_EQ(BranchVertex(tree, 2, 3, 4), 2);  // at it
+  EXPECT_EQ(BranchVertex(tree, 0, 3, 1), 1);
+  EXPECT_EQ(BranchVertex(tree, 0, 3, 3), 3);
+  EXPECT_EQ(BranchVertex(tree, 3, 0, 4), 2);
+  EXPECT_THROW(BranchVertex(tree, 0, 5, 4), std::invalid_argument);
+  EXPECT_THROW(BranchVertex(tree, -1, 3, 4), std::invalid_argument);
+}
+
 TEST(SubjectTest, FacingAcrossHipsIsSignedByTheLegsAndTheHands) {
   // Torso junction 0 above crotch junction 1; the legs leave the crotch
   // along +X and -X (the hips 0.14 apart at 0.04 to 0.16 along), the hands
@@ -839,6 +931,134 @@ TEST(SubjectTest, APeakGetsALeafOnlyWhereNoLeafReachesIt) {
   EXPECT_TRUE(kept.added_leaves.empty());
 }
 
+TEST(SubjectTest, AGroundContactsLeafIsTheCentreOfTheBallOnItsSole) {
+  // A sphere of radius 0.5 resting on y = 0 on one of its vertices: the
+  // largest ball resting there is the sphere itself.
+  TriangleMesh sphere = testing_meshes::MakeIcosphere(3, 0.5);
+  const Eigen::Matrix3d turn =
+      Eigen::Quaterniond::FromTwoVectors(sphere.vertices.row(0).transpose(),
+                                         -Eigen::Vector3d::UnitY())
+          .toRotationMatrix();
+  for (Eigen::Index v = 0; v < sphere.vertices.rows(); ++v) {
+    sphere.vertices.row(v) =
+        (turn * sphere.vertices.row(v).transpose() + Eigen::Vector3d(0, 0.5, 0)).transpose();
+  }
+  CurveSkeleton skeleton;  // one vertex at the centre took the whole surface
+  skeleton.positions = {Eigen::Vector3d(0, 0.5, 0)};
+  skeleton.radius = {0.5};
+  skeleton.mesh_vertices.resize(1);
+  for (int v = 0; v < sphere.NumVertices(); ++v) skeleton.mesh_vertices[0].push_back(v);
+  for (const Eigen::Vector3d& up : {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 2, 0)}) {
+    const std::vector<ShapePeak> contacts =
+        FindGroundContacts(skeleton, sphere.vertices, sphere.faces, up, 1.2, 0.05);
+    ASSERT_EQ(contacts.size(), 1u);
+    EXPECT_EQ(contacts[0].vertex, 0);
+    EXPECT_LT(contacts[0].point.norm(), 1e-12);
+    EXPECT_NEAR(contacts[0].prominence, 1.0, 1e-12);
+    EXPECT_NEAR(contacts[0].leaf_radius, 0.5, 1e-9);
+    EXPECT_LT((contacts[0].leaf - Eigen::Vector3d(0, 0.5, 0)).norm(), 1e-9);
+    EXPECT_TRUE(contacts[0].at.isApprox(Eigen::Vector3d(0, 0.5, 0)));
+  }
+  // The ball is at most the height across.
+  const std::vector<ShapePeak> small =
+      FindGroundContacts(skeleton, sphere.vertices, sphere.faces, Eigen::Vector3d::UnitY(), 0.6,
+                         0.05);
+  ASSERT_EQ(small.size(), 1u);
+  EXPECT_NEAR(small[0].leaf_radius, 0.3, 1e-12);
+  EXPECT_LT((small[0].leaf - Eigen::Vector3d(0, 0.3, 0)).norm(), 1e-12);
+  sphere.faces(5, 2) = sphere.NumVertices();
+  EXPECT_THROW(FindGroundContacts(skeleton, sphere.vertices, sphere.faces,
+                                  Eigen::Vector3d::UnitY(), 1.2, 0.05),
+               std::invalid_argument);
+}
+
+TEST(SubjectTest, AStandingSubjectsGroundContactsAreInItsFeet) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("standing"), BodyShape());
+  CurveSkeleton skeleton;  // one vertex took the whole surface
+  skeleton.positions = {Eigen::Vector3d(0, 0.5 * human.height, 0)};
+  skeleton.radius = {0.1};
+  skeleton.mesh_vertices.resize(1);
+  for (int v = 0; v < human.mesh.NumVertices(); ++v) skeleton.mesh_vertices[0].push_back(v);
+  const std::vector<ShapePeak> contacts =
+      FindGroundContacts(skeleton, human.mesh.vertices, human.mesh.faces, human.up,
+                         human.height, 0.05 * human.height);
+  // The two soles first (the lowest point, then the other foot, a leg's
+  // length up to the crotch); each leaf inside its own foot: within 0.03 x
+  // height of its ankle-to-toe segment, its ball as thick as a foot.
+  ASSERT_GE(contacts.size(), 2u);
+  std::set<std::string> feet;
+  for (int c = 0; c < 2; ++c) {
+    const ShapePeak& contact = contacts[c];
+    std::string nearest;
+    double distance = std::numeric_limits<double>::infinity();
+    for (const Extremity& e : human.extremities) {
+      const Eigen::Vector3d axis = e.tip - e.base;
+      const double t = std::clamp((contact.leaf - e.base).dot(axis) / axis.squaredNorm(), 0.0, 1.0);
+      const double d = (contact.leaf - (e.base + t * axis)).norm();
+      if (d < distance) {
+        distance = d;
+        nearest = e.name;
+      }
+    }
+    EXPECT_EQ(ExtremityType(nearest), "foot") << c << ": " << contact.leaf.transpose();
+    EXPECT_LT(distance, 0.03 * human.height) << nearest;
+    EXPECT_GT(contact.leaf_radius, 0.005 * human.height);
+    EXPECT_LT(contact.leaf_radius, 0.05 * human.height);
+    EXPECT_NEAR((contact.leaf - contact.point).dot(human.up), contact.leaf_radius, 1e-9);
+    EXPECT_GT(contact.prominence, 0.3 * human.height);
+    feet.insert(nearest);
+  }
+  EXPECT_EQ(feet.size(), 2u);
+}
+
+TEST(SubjectTest, GroundContactLeavesHangFromTheGivenPoint) {
+  // A junction at (0, 1) with a head above and two arms; two contacts.
+  SkeletonTree tree;
+  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 1, 0});
+  tree.tree.AddVertex(1, "leaf", std::array<double, 3>{0, 1.5, 0});
+  tree.tree.AddVertex(2, "leaf", std::array<double, 3>{1, 1, 0});
+  tree.tree.AddVertex(3, "leaf", std::array<double, 3>{-1, 1, 0});
+  for (int leaf = 1; leaf <= 3; ++leaf) tree.tree.AddEdge(0, leaf, leaf == 1 ? 0.5 : 1.0);
+  tree.polylines = {{{0, 1, 0}, {0, 1.5, 0}}, {{0, 1, 0}, {1, 1, 0}}, {{0, 1, 0}, {-1, 1, 0}}};
+  tree.radius = {0.4, 0.2, 0.1, 0.1};
+  std::vector<ShapePeak> contacts(2);
+  contacts[0].point = {0.5, 0, 0};
+  contacts[0].leaf = {0.5, 0.3, 0};
+  contacts[0].leaf_radius = 0.3;
+  contacts[1].point = {-0.5, 0, 0};
+  contacts[1].leaf = {-0.5, 0.25, 0};
+  contacts[1].leaf_radius = 0.25;
+  SkeletonTree grounded = tree;
+  const std::vector<int> added =
+      AddGroundContactLeaves(contacts, Eigen::Vector3d(0, 1, 0), 0.4, &grounded);
+  ASSERT_EQ(added.size(), 2u);
+  EXPECT_EQ(grounded.added_leaves, added);
+  EXPECT_EQ(grounded.tree.NumVertices(), 6);
+  const std::vector<std::vector<TreeNeighbor>> adjacency = grounded.tree.Adjacency();
+  EXPECT_EQ(adjacency[grounded.tree.IndexOf(0)].size(), 5u);  // hung from the junction
+  for (int c = 0; c < 2; ++c) {
+    const int index = grounded.tree.IndexOf(added[c]);
+    ASSERT_GE(index, 0);
+    ASSERT_EQ(adjacency[index].size(), 1u);
+    EXPECT_EQ(grounded.tree.Vertex(adjacency[index][0].vertex).id, 0);
+    EXPECT_TRUE(ToEigen(*grounded.tree.Vertex(index).position).isApprox(contacts[c].leaf));
+    EXPECT_DOUBLE_EQ(grounded.radius[index], contacts[c].leaf_radius);
+    EXPECT_NEAR(grounded.tree.Edge(adjacency[index][0].edge).weight,
+                (contacts[c].leaf - Eigen::Vector3d(0, 1, 0)).norm(), 1e-12);
+  }
+  // The tree's own vertices stay as they were.
+  for (int id = 0; id <= 3; ++id) {
+    EXPECT_EQ(grounded.tree.Vertex(grounded.tree.IndexOf(id)).position,
+              tree.tree.Vertex(tree.tree.IndexOf(id)).position);
+  }
+  // A tree without edges is left alone.
+  SkeletonTree lone;
+  lone.tree.AddVertex(0, "isolated", std::array<double, 3>{0, 0, 0});
+  lone.radius = {0.1};
+  EXPECT_TRUE(AddGroundContactLeaves(contacts, Eigen::Vector3d::Zero(), 0.1, &lone).empty());
+  EXPECT_EQ(lone.tree.NumVertices(), 1);
+}
+
 TEST(SubjectTest, LeavesNearCuts) {
   // A loop cut at (0, 1.5, 0) left leaves at 0.02 and 0.03 from it; another
   // leaf is 0.2 away, and the junction (not a leaf) sits on the cut.
@@ -973,17 +1193,17 @@ namespace {
 // joints files (ReadGroundTruth). Skips where the folder is absent.
 class SharedMeshTest : public ::testing::TestWithParam<std::string> {};
 
-// Known failures, with what the pipeline does instead (README, "What it
-// does not handle yet"): these assert that the result says it is poor.
-const std::map<std::string, std::string>& KnownFailures() {
-  static const std::map<std::string, std::string> known = {
+// Meshes whose left and right the shape does not tell, with why: for these
+// the test asserts success (every extremity of its type) but only prints
+// whether the sides came out right.
+const std::map<std::string, std::string>& SidesUnknown() {
+  static const std::map<std::string, std::string> unknown = {
       {"greenman/greenman_joints.json",
-       "a cartoon blob 2.7 m wide whose feet are corners of its body, not limbs: the "
-       "curve skeleton has the head and the two hands, which the body model takes for "
-       "the feet, at 53% of its weight, a poor fit that the result reports; when the "
-       "flow gives no junction, one clear error"},
+       "a cartoon blob, its feet lobes of its body that are as long front to back as they "
+       "are wide: the facing comes out 70-80 degrees off, so the sides are a guess (give "
+       "--facing)"},
   };
-  return known;
+  return unknown;
 }
 
 TEST_P(SharedMeshTest, LabelledCorrectlyWithSides) {
@@ -996,34 +1216,20 @@ TEST_P(SharedMeshTest, LabelledCorrectlyWithSides) {
   const TriangleMesh mesh = ReadMesh(truth.mesh);
   LabelOptions options;
   options.mesh_prep.repair = true;
-  const auto known = KnownFailures().find(GetParam());
-  LabelResult result;
-  try {
-    result = LabelMesh(mesh, truth.mesh, options);
-  } catch (const std::invalid_argument& error) {
-    // Greenman's skeleton usually has no junction: one clear error.
-    ASSERT_NE(known, KnownFailures().end()) << error.what();
-    EXPECT_NE(std::string(error.what()).find("no junction"), std::string::npos)
-        << error.what();
-    return;
-  }
+  const LabelResult result = LabelMesh(mesh, truth.mesh, options);
   ExpectConsistent(result);
   const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
-  if (known != KnownFailures().end()) {
-    std::cout << "known failure, " << GetParam() << ": " << known->second << "\n"
-              << Describe(score) << "\n";
-    // What it labels is wrong, and it says so.
-    EXPECT_TRUE(result.confidence.poor_fit) << result.confidence.relative_cost;
-    const std::string json = LabelsJson(result);
-    EXPECT_NE(json.find("\"poor_fit\": true"), std::string::npos);
-    EXPECT_NE(InspectLabelsJson(json, GetParam()).find("poor fit"), std::string::npos);
-    return;
-  }
   EXPECT_FALSE(result.confidence.poor_fit) << result.confidence.relative_cost;
   const std::string facing = "; facing " + std::to_string(result.subject.facing.x()) + "," +
                              std::to_string(result.subject.facing.z()) + " agreement " +
                              std::to_string(result.confidence.facing_agreement);
   EXPECT_TRUE(score.success) << Describe(score) << facing;
+  const auto unknown = SidesUnknown().find(GetParam());
+  if (unknown != SidesUnknown().end()) {
+    std::cout << GetParam() << ": sides " << (score.side_correct ? "right" : "wrong")
+              << " (not asserted: " << unknown->second << ")\n";
+    return;
+  }
   EXPECT_TRUE(score.side_correct) << Describe(score) << facing;
 }
 

@@ -215,6 +215,10 @@ struct LabelResult {
   SkeletonTree tree;
   std::vector<double> candidate_costs;
   int candidate_index = 0;
+  /// Ids of the leaves of `tree` added at the shape's ground contacts
+  /// (a blob's feet, when the fit without them was poor; the head and the
+  /// hands are kept off them), among tree.added_leaves; empty when none.
+  std::vector<int> contact_leaves;
   /// Body models tried: subject heights (several when the height was not
   /// given), of the default proportions and, when those left an extremity
   /// unlabelled, with short legs; and the best relative cost of each. The

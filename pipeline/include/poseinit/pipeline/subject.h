@@ -88,6 +88,12 @@ LegsFacing FacingFromFeetAndKnees(const FacingEstimate& feet, int num_feet,
 Eigen::Vector3d PointsAlongPath(const SkeletonTree& tree, int from, int to, double start,
                                 double end);
 
+/// Where the paths of `tree` from vertex index `from` to indices `a` and `b`
+/// part: the last vertex they share (`from` itself when they part there, as
+/// two arms at the torso's junction). Throws std::invalid_argument for an
+/// index out of range.
+int BranchVertex(const SkeletonTree& tree, int from, int a, int b);
+
 /// The ids of the leaves of `tree` within `distance` of one of its loop
 /// cuts (SkeletonTree::cuts), in vertex order: the ends that breaking a
 /// loop made, where it touched (a hand held on the head).
@@ -99,7 +105,8 @@ constexpr double kPeakInset = 0.04;
 /// A peak of the shape along up (FindPeaks), and the skeleton vertex the
 /// flow collapsed it into.
 struct ShapePeak {
-  /// The mesh vertex.
+  /// The mesh vertex: its row in the mesh's vertices, and its position.
+  int vertex = -1;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   /// How far one must descend from it, along the mesh's edges, to reach
   /// higher ground (for the highest vertex, the crown: the mesh's whole
@@ -109,6 +116,8 @@ struct ShapePeak {
   /// half way (about where the skeleton's head leaf lies below the top of
   /// the head; 0.02 to 0.08 measured alike).
   Eigen::Vector3d leaf = Eigen::Vector3d::Zero();
+  /// The leaf's local radius (0 for a peak; a ground contact's ball).
+  double leaf_radius = 0.0;
   /// The skeleton vertex's position and local radius.
   Eigen::Vector3d at = Eigen::Vector3d::Zero();
   double at_radius = 0.0;
@@ -128,10 +137,15 @@ std::vector<ShapePeak> FindPeaks(
     const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
     double height, double min_prominence);
 
-/// Gives `tree` a leaf at a peak that none of its leaves reaches: when
-/// every leaf is farther from the peak's point than its own local radius
-/// plus 0.03 x `height` (a leaf added for a peak reaches kPeakInset x
-/// height, to its peak), the peak's leaf is joined to the tree where the
+/// The ids of the leaves of `tree` that reach one of `points`, in vertex
+/// order: that lie within their own local radius plus 0.03 x `height` of
+/// it (a leaf added for a peak reaches at least kPeakInset x height, to its
+/// peak).
+std::vector<int> LeavesReachingAny(const SkeletonTree& tree,
+                                   const std::vector<Eigen::Vector3d>& points, double height);
+
+/// Gives `tree` a leaf at a peak that none of its leaves reaches
+/// (LeavesReachingAny): the peak's leaf is joined to the tree where the
 /// flow took the peak (WithLeafAt, the new leaf's radius 0). A hand held
 /// on the head merges the two in the hull; the flow then often runs the
 /// skeleton from the neck into the hand and leaves the head no branch (or
@@ -143,6 +157,39 @@ std::vector<ShapePeak> FindPeaks(
 /// alignment may cut, or take for a hand. True when it added the leaf;
 /// false (and `tree` unchanged) otherwise.
 bool AddPeakLeaf(const ShapePeak& peak, double height, SkeletonTree* tree);
+
+/// How far above a ground contact's lowest point its sole reaches, as a
+/// fraction of the height (FindGroundContacts).
+constexpr double kSoleHeight = 0.02;
+
+/// The ground contacts of a closed mesh of one component: its troughs
+/// along `up` (FindPeaks along -up: the lowest vertex, and every vertex
+/// from which one must climb at least `min_prominence` to reach lower
+/// ground, each with the skeleton vertex that took it), each with its leaf
+/// (ShapePeak::leaf, leaf_radius) at the centre of the largest ball inside
+/// the shape that rests on its sole, the vertices joined to the trough
+/// within kSoleHeight x height above it (a ball that holds no mesh vertex;
+/// at most `height` across). In a foot: above its sole, inside it; in a
+/// blob whose legs are lobes of its body: at the middle of the lobe.
+/// Throws std::invalid_argument for a face index out of range.
+std::vector<ShapePeak> FindGroundContacts(
+    const CurveSkeleton& skeleton,
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertices,
+    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
+    double height, double min_prominence);
+
+/// Gives `tree` a leaf at each ground contact (FindGroundContacts), each
+/// joined by a straight edge to the point of the tree nearest to `at` (a
+/// junction's position, for legs that hang from it; WithLeafAt, the leaf's
+/// radius the ball's), whether or not a leaf of the tree reaches it. A
+/// blob whose legs are lobes of its body (Greenman) flows into a skeleton
+/// with no branch below the torso, or a stub with its ball on the ground
+/// but its end half a metre up: its feet are where it stands. Returns the
+/// new leaves' ids, in the order of `contacts` (none for a tree without
+/// edges, left unchanged).
+std::vector<int> AddGroundContactLeaves(const std::vector<ShapePeak>& contacts,
+                                        const Eigen::Vector3d& at, double at_radius,
+                                        SkeletonTree* tree);
 
 /// Where a head's or hand's label goes: at its leaf (tree vertex index
 /// `leaf`), or, when a loop cut made that leaf (within `cut_distance` of a
