@@ -205,7 +205,9 @@ int RunEvaluate(int argc, char** argv) {
               << 100.0 * s.scores.side_correct_rate << "%, median " << s.median_total_ms
               << " ms; failures";
     for (const auto& [failure, count] : s.failures) std::cout << " " << ToString(failure) << " " << count;
-    std::cout << "; poor fits " << s.num_poor_fit << " (" << s.num_poor_fit_failed << " failed)\n";
+    std::cout << "; poor fits " << s.num_poor_fit << " (" << s.num_poor_fit_failed
+              << " failed); feet at ground contacts " << s.num_grounded << " ("
+              << s.num_grounded_failed << " failed)\n";
   }
   for (const std::string& skipped : report.skipped) std::cout << "  skipped: " << skipped << "\n";
   std::cout << "wrote";

@@ -195,6 +195,7 @@ void Finish(const GroundTruth& truth, int true_genus, const LabelResult* result,
       frame->facing_error_deg = std::acos(c) * 180.0 / M_PI;
     }
     frame->hull_surface_offset = result->hull_surface_offset.value_or(0.0);
+    frame->contact_leaves = static_cast<int>(result->contact_leaves.size());
     frame->relative_cost = result->confidence.relative_cost;
     frame->relative_margin = result->confidence.relative_margin;
     frame->timings_ms = result->timings_ms;
@@ -920,6 +921,10 @@ std::vector<ConditionSummary> SummarizeConditions(const EvaluationReport& report
         ++summary.num_poor_fit;
         summary.num_poor_fit_failed += !frame->facts.score.side_correct;
       }
+      if (frame->labelled && frame->contact_leaves > 0) {
+        ++summary.num_grounded;
+        summary.num_grounded_failed += !frame->facts.score.side_correct;
+      }
       if (frame->labelled) {
         totals.push_back(frame->total_ms);
         for (const auto& [stage, ms] : frame->timings_ms) stage_ms[stage].push_back(ms);
@@ -955,7 +960,7 @@ std::string EvaluationCsv(const EvaluationReport& report) {
   std::ostringstream out;
   out << "subject,seed,kind,height,condition,views,noise,resolution,mode,cost,cleanup,"
          "labelled,success,side_correct,num_correct,num_side_correct,failure,"
-         "hull_volume_ratio,hull_genus,true_genus,leaves,parts_without_leaf,tree_vertices,loops_broken,facing_error_deg,relative_cost,relative_margin,hull_surface_offset";
+         "hull_volume_ratio,hull_genus,true_genus,leaves,parts_without_leaf,tree_vertices,loops_broken,facing_error_deg,relative_cost,relative_margin,hull_surface_offset,contact_leaves";
   for (const std::string& name : ScoredExtremities()) {
     out << "," << name << "_correct," << name << "_side_correct," << name << "_nearest," << name
         << "_error," << name << "_type_error";
@@ -978,7 +983,7 @@ std::string EvaluationCsv(const EvaluationReport& report) {
         << Join(frame.facts.parts_without_leaf, " ") << "," << frame.tree_vertices << ","
         << frame.loops_broken << "," << CsvNumber(frame.facing_error_deg, 4) << ","
         << CsvNumber(frame.relative_cost, 4) << "," << CsvNumber(frame.relative_margin, 4) << ","
-        << frame.hull_surface_offset;
+        << frame.hull_surface_offset << "," << frame.contact_leaves;
     for (const std::string& name : ScoredExtremities()) {
       const ExtremityScore* e = score.Find(name);
       if (!e) {
@@ -1099,8 +1104,8 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
          "absorbed into the torso); else **alignment** "
          "(the tree has the limbs but some extremity is mislabelled).\n\n";
   out << "| condition | failed | hull | skeleton | alignment | side | of them, pipeline errors | "
-         "flagged poor fit (of them failed) |\n"
-         "|---|---|---|---|---|---|---|---|\n";
+         "flagged poor fit (of them failed) | feet at ground contacts (of them failed) |\n"
+         "|---|---|---|---|---|---|---|---|---|\n";
   for (size_t c = 0; c < summaries.size(); ++c) {
     const ConditionSummary& s = summaries[c];
     int num_failed = 0;
@@ -1108,11 +1113,14 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
     out << "| " << ConditionLabel(s.condition) << " | " << num_failed;
     for (const auto& [failure, count] : s.failures) out << " | " << count;
     out << " | " << s.num_frames - s.num_labelled << " | " << s.num_poor_fit << " ("
-        << s.num_poor_fit_failed << ") |\n";
+        << s.num_poor_fit_failed << ") | " << s.num_grounded << " (" << s.num_grounded_failed
+        << ") |\n";
   }
   out << "\nA fit is flagged poor (`confidence.poor_fit` in labels.json, a warning from "
          "`label`) when its relative cost is above "
-      << Fixed(kPoorFitRelativeCost, 2) << ".\n";
+      << Fixed(kPoorFitRelativeCost, 2)
+      << ". When it is poor, the feet may go to leaves added at the shape's ground contacts "
+         "(a blob whose legs are lobes of its body), if that fits better.\n";
   {
     int side = 0, side_facing = 0, facing_wrong = 0, labelled = 0;
     for (const EvaluationFrame& frame : report.frames) {
@@ -1299,6 +1307,8 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     c["failures"] = failures;
     c["poor_fits"] = s.num_poor_fit;
     c["poor_fits_failed"] = s.num_poor_fit_failed;
+    c["feet_at_ground_contacts"] = s.num_grounded;
+    c["feet_at_ground_contacts_failed"] = s.num_grounded_failed;
     nlohmann::ordered_json stages;
     for (const auto& [stage, ms] : s.median_stage_ms) stages[stage] = number(ms);
     stages["total"] = number(s.median_total_ms);

@@ -385,6 +385,20 @@ TEST(EvaluateTest, TinyEvaluation) {
     const ConditionSummary summary = SummarizeConditions(flagged)[0];
     EXPECT_EQ(summary.num_poor_fit, 2);
     EXPECT_EQ(summary.num_poor_fit_failed, 1);
+    // Feet at ground contacts: the labelled frames with such leaves.
+    EXPECT_EQ(summary.num_grounded, 0);
+    flagged.frames[0].contact_leaves = 2;
+    flagged.frames[1].contact_leaves = 2;
+    flagged.frames[2].contact_leaves = 2;  // not labelled: not counted
+    const ConditionSummary grounded = SummarizeConditions(flagged)[0];
+    EXPECT_EQ(grounded.num_grounded, 2);
+    EXPECT_EQ(grounded.num_grounded_failed, 1);
+    const std::vector<std::vector<std::string>> rows = ParseCsv(EvaluationCsv(flagged));
+    const auto at = std::find(rows[0].begin(), rows[0].end(), "contact_leaves");
+    ASSERT_NE(at, rows[0].end());
+    EXPECT_EQ(rows[1][at - rows[0].begin()], "2");
+    EXPECT_NE(EvaluationMarkdown(flagged).find("feet at ground contacts (of them failed) |"),
+              std::string::npos);
   }
 
   // The CSV: a header and one row per frame, every row as wide as it.

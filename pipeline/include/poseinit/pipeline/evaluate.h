@@ -238,6 +238,9 @@ struct EvaluationFrame {
   double facing_error_deg = std::numeric_limits<double>::quiet_NaN();
   /// The offset of the hull's surface, voxels (LabelResult; 0 for meshes).
   double hull_surface_offset = 0.0;
+  /// Leaves of the chosen tree at the shape's ground contacts, the feet of
+  /// a blob whose fit was poor without them (LabelResult::contact_leaves).
+  int contact_leaves = 0;
   /// LabelConfidence::relative_cost and relative_margin.
   double relative_cost = 0.0;
   double relative_margin = 0.0;
@@ -265,6 +268,10 @@ struct ConditionSummary {
   /// are not side-correct: how well the flag warns of a wrong result.
   int num_poor_fit = 0;
   int num_poor_fit_failed = 0;
+  /// Labelled frames whose feet went to leaves at ground contacts
+  /// (EvaluationFrame::contact_leaves), and how many are not side-correct.
+  int num_grounded = 0;
+  int num_grounded_failed = 0;
   /// Median ms per stage over the labelled frames (every stage that occurs,
   /// in pipeline order) and of the total.
   StageTimings median_stage_ms;
@@ -339,7 +346,7 @@ std::vector<ConditionSummary> SummarizeConditions(const EvaluationReport& report
 /// cleanup, labelled, success, side_correct, num_correct, num_side_correct,
 /// failure, hull_volume_ratio, hull_genus, true_genus, leaves, parts_without_leaf (names, space
 /// separated), tree_vertices, loops_broken, facing_error_deg, relative_cost,
-/// relative_margin; per extremity NAME_correct,
+/// relative_margin, hull_surface_offset, contact_leaves; per extremity NAME_correct,
 /// NAME_side_correct, NAME_nearest, NAME_error, NAME_type_error (metres,
 /// empty when not found); per stage STAGE_ms (every stage that occurs, in
 /// pipeline order; empty when the frame did not reach it), total_ms; error.
