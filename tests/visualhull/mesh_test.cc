@@ -8,12 +8,14 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #pragma GCC diagnostic pop
 #include <nlohmann/json.hpp>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "poseinit/visualhull/mesh.h"
@@ -222,6 +224,40 @@ TEST(MeshIo, SharedMeshesKeepObjVertexOrder) {
 }
 
 // ------------------------------------------------------------ bad files
+
+TEST(MeshIo, ThreadsReadingAndWritingAtOnceAgree) {
+  // OpenMesh's streams and readers are process-wide: evaluate --meshes,
+  // reading on two workers, crashed about once in ten runs before the IO
+  // was held to one thread at a time.
+  const TriangleMesh sphere = MakeIcosphere(2);
+  std::vector<std::string> paths;
+  for (const char* ext : {".obj", ".ply", ".off", ".stl"}) {
+    paths.push_back((TempDir() / (std::string("shared") + ext)).string());
+    WriteMesh(paths.back(), sphere);
+  }
+  std::vector<TriangleMesh> expected;
+  for (const std::string& path : paths) expected.push_back(ReadMesh(path));
+  std::atomic<int> mismatches{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t]() {
+      for (int round = 0; round < 25; ++round) {
+        const size_t k = static_cast<size_t>(t + round) % paths.size();
+        try {  // unlocked, reads came out empty or garbled
+          const TriangleMesh read = ReadMesh(paths[k]);
+          if (read.vertices != expected[k].vertices || read.faces != expected[k].faces) {
+            ++mismatches;
+          }
+          WriteMesh((TempDir() / ("thread" + std::to_string(t) + ".obj")).string(), read);
+        } catch (const std::invalid_argument&) {
+          ++mismatches;
+        }
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  EXPECT_EQ(mismatches.load(), 0);
+}
 
 TEST(MeshIo, MissingFileNamesThePath) {
   const std::string path = (TempDir() / "nope.obj").string();

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -55,14 +56,23 @@ bool IsSupportedExtension(const std::string& ext) {
   return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
 }
 
-// Silences OpenMesh's omerr/omlog for the lifetime of the object and restores
-// their previous state. (OpenMesh's own PLY reader does the same around its
-// loops.) The streams are process-wide: concurrent reads from several
-// threads may leave them silenced, never unsilenced too early for a reader.
+// Holds OpenMesh's IO to one thread at a time and silences its
+// omerr/omlog/omout for the lifetime of the object, restoring their previous
+// state. (OpenMesh's own PLY reader silences them around its loops.) The
+// streams are process-wide and set up on first use without a lock, and the
+// readers and writers are singletons with state of their own: two threads
+// reading meshes at once (evaluate --meshes) crashed in omerr() about once
+// in ten runs.
+std::mutex& OpenMeshMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 class QuietOpenMesh {
  public:
   QuietOpenMesh()
-      : err_enabled_(::omerr().is_enabled()),
+      : lock_(OpenMeshMutex()),
+        err_enabled_(::omerr().is_enabled()),
         log_enabled_(::omlog().is_enabled()),
         out_enabled_(::omout().is_enabled()) {
     ::omerr().disable();
@@ -78,6 +88,7 @@ class QuietOpenMesh {
   QuietOpenMesh& operator=(const QuietOpenMesh&) = delete;
 
  private:
+  std::lock_guard<std::mutex> lock_;
   bool err_enabled_, log_enabled_, out_enabled_;
 };
 
