@@ -1119,8 +1119,9 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
   out << "\nA fit is flagged poor (`confidence.poor_fit` in labels.json, a warning from "
          "`label`) when its relative cost is above "
       << Fixed(kPoorFitRelativeCost, 2)
-      << ". When it is poor, the feet may go to leaves added at the shape's ground contacts "
-         "(a blob whose legs are lobes of its body), if that fits better.\n";
+      << ". When it is poor, or the tree has no leaf within 0.15 x height of the floor, the "
+         "feet may go to leaves added at the shape's ground contacts (a blob whose legs are "
+         "lobes of its body), when that labels more extremities or fits better.\n";
   {
     int side = 0, side_facing = 0, facing_wrong = 0, labelled = 0;
     for (const EvaluationFrame& frame : report.frames) {

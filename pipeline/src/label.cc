@@ -504,7 +504,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // hand goes to a leaf at the ground, and the torso is not below the
   // junction the legs hang from. The model is fitted again to all the
   // candidates, the plain ones among them; the new fit wins when it labels
-  // every extremity and the old did not, or labels as many at less cost. A
+  // more extremities than the old, or as many at less cost. A
   // body whose legs are lobes (Greenman: 2.7 m wide, its feet the corners
   // of its body) flows into a skeleton with the head and the arms alone,
   // and the body model took the hands for the feet. (Hung from the
@@ -516,8 +516,14 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // frames.) Measured: no frame of 600 + 400 generated subjects (8 views,
   // clean), 200 under mild or strong noise, or 200 at 4 or 6 views is
   // changed, on cached skeletons.
-  const auto labels_all = [&](const Choice& c) {
-    return all_found(c.model, c.alignment, c.fit.candidate);
+  // How many extremities a choice labels.
+  const auto num_found = [&](const Choice& c) {
+    int found = 0;
+    const WeightedTree& tree = candidates[c.fit.candidate].tree;
+    for (const PartLabel& label : LabelsOf(c.model, tree, c.alignment)) {
+      found += !PartType(label.name).empty() && label.found;
+    }
+    return found;
   };
   bool legless = true;  // no leaf of the chosen tree within 0.15 x height of the floor
   {
@@ -560,12 +566,17 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     if (candidates.size() > num_plain) {
       const size_t plain_fits = result->height_fits.size();
+      const int plain_found = num_found(choice);
       make_rules();
       Choice grounded = choose();
-      // Labelling every extremity first, then the fit.
-      const bool all = labels_all(grounded);
-      if (all > labels_all(choice) ||
-          (all == labels_all(choice) && grounded.fit.relative < choice.fit.relative)) {
+      // More extremities labelled first, then the fit; and only an
+      // alignment that keeps the rules above (align_fit's last resort, an
+      // unconstrained one, does not count).
+      const int found = num_found(grounded);
+      if ((found > plain_found ||
+           (found == plain_found && grounded.fit.relative < choice.fit.relative)) &&
+          CheckAlignment(grounded.model, candidates[grounded.fit.candidate].tree,
+                         grounded.alignment, grounded.rules)) {
         choice = std::move(grounded);
         result->height_fits.erase(result->height_fits.begin(),
                                   result->height_fits.begin() + plain_fits);

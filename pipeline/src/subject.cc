@@ -286,15 +286,17 @@ std::vector<int> LeavesNearCuts(const SkeletonTree& tree, double distance) {
   return leaves;
 }
 
-std::vector<ShapePeak> FindPeaks(
+namespace {
+
+// FindPeaks on the mesh's vertex neighbours (MeshNeighbours).
+std::vector<ShapePeak> PeaksOf(
     const CurveSkeleton& skeleton,
     const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertices,
-    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
-    double height, double min_prominence) {
+    const std::vector<std::vector<int>>& neighbours, const Eigen::Vector3d& up, double height,
+    double min_prominence) {
   const int n = static_cast<int>(vertices.rows());
   std::vector<ShapePeak> peaks;
   if (n == 0) return peaks;
-  const std::vector<std::vector<int>> neighbours = MeshNeighbours(n, faces, "FindPeaks");
   // Prominence by a sweep from the top down: each vertex joins the regions
   // of its neighbours already swept; where two regions meet, the one with
   // the lower summit ends there, its summit's prominence the drop to here.
@@ -351,6 +353,18 @@ std::vector<ShapePeak> FindPeaks(
   return peaks;
 }
 
+}  // namespace
+
+std::vector<ShapePeak> FindPeaks(
+    const CurveSkeleton& skeleton,
+    const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertices,
+    const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
+    double height, double min_prominence) {
+  const int n = static_cast<int>(vertices.rows());
+  return PeaksOf(skeleton, vertices, MeshNeighbours(n, faces, "FindPeaks"), up, height,
+                 min_prominence);
+}
+
 std::vector<int> LeavesReachingAny(const SkeletonTree& tree,
                                    const std::vector<Eigen::Vector3d>& points, double height) {
   std::vector<int> reaching;
@@ -385,11 +399,10 @@ std::vector<ShapePeak> FindGroundContacts(
     const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& faces, const Eigen::Vector3d& up,
     double height, double min_prominence) {
   const Eigen::Vector3d u = up.normalized();
-  std::vector<ShapePeak> contacts =
-      FindPeaks(skeleton, vertices, faces, -u, height, min_prominence);
-  if (contacts.empty()) return contacts;
   const int n = static_cast<int>(vertices.rows());
   const std::vector<std::vector<int>> neighbours = MeshNeighbours(n, faces, "FindGroundContacts");
+  std::vector<ShapePeak> contacts =
+      PeaksOf(skeleton, vertices, neighbours, -u, height, min_prominence);
   const Eigen::VectorXd h = vertices * u;
   for (ShapePeak& contact : contacts) {
     // The sole: the vertices joined to the trough through vertices at most

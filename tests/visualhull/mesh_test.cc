@@ -249,7 +249,7 @@ TEST(MeshIo, ThreadsReadingAndWritingAtOnceAgree) {
             ++mismatches;
           }
           WriteMesh((TempDir() / ("thread" + std::to_string(t) + ".obj")).string(), read);
-        } catch (const std::invalid_argument&) {
+        } catch (...) {
           ++mismatches;
         }
       }

@@ -239,7 +239,7 @@ struct EvaluationFrame {
   /// The offset of the hull's surface, voxels (LabelResult; 0 for meshes).
   double hull_surface_offset = 0.0;
   /// Leaves of the chosen tree at the shape's ground contacts, the feet of
-  /// a blob whose fit was poor without them (LabelResult::contact_leaves).
+  /// a blob whose skeleton has no legs (LabelResult::contact_leaves).
   int contact_leaves = 0;
   /// LabelConfidence::relative_cost and relative_margin.
   double relative_cost = 0.0;

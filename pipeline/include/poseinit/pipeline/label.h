@@ -211,19 +211,23 @@ struct LabelResult {
   std::optional<PreparedMesh> preparation;
   CurveSkeleton skeleton;
   /// The chosen data tree, and the costs of all candidate trees (one per
-  /// way of breaking the skeleton's loops) with the chosen index.
+  /// way of breaking the skeleton's loops, and when ground contacts were
+  /// tried and won, after them one per candidate and junction the contacts
+  /// hang from) with the chosen index.
   SkeletonTree tree;
   std::vector<double> candidate_costs;
   int candidate_index = 0;
   /// Ids of the leaves of `tree` added at the shape's ground contacts
-  /// (a blob's feet, when the fit without them was poor; the head and the
-  /// hands are kept off them), among tree.added_leaves; empty when none.
+  /// (a blob's feet, when the tree without them had no leaf near the floor
+  /// or fitted poorly, and with them fitted better; only the feet go
+  /// there), among tree.added_leaves; empty when none.
   std::vector<int> contact_leaves;
   /// Body models tried: subject heights (several when the height was not
   /// given), of the default proportions and, when those left an extremity
   /// unlabelled, with short legs; and the best relative cost of each. The
   /// least won (of the short-legged ones, only if it labels every
-  /// extremity).
+  /// extremity). When trees with ground contacts won, the fits to all the
+  /// candidates with them.
   std::vector<ModelFit> height_fits;
   /// The options used.
   LabelOptions options;
