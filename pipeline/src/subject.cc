@@ -50,6 +50,28 @@ Eigen::Vector3d PointAlong(const std::vector<Eigen::Vector3d>& polyline, double 
   return polyline.back();
 }
 
+// Breadth-first from vertex index `from` of `tree`: for each vertex index,
+// the vertex it was reached from (`from` for itself, -1 when not connected)
+// and the edge index it was reached by (-1 for `from` and the unconnected).
+struct ParentsTowards {
+  ParentsTowards(const SkeletonTree& tree, int from)
+      : vertex(tree.tree.NumVertices(), -1), edge(tree.tree.NumVertices(), -1) {
+    const std::vector<std::vector<TreeNeighbor>> adjacency = tree.tree.Adjacency();
+    vertex[from] = from;
+    std::vector<int> queue = {from};
+    for (size_t q = 0; q < queue.size(); ++q) {
+      for (const TreeNeighbor& next : adjacency[queue[q]]) {
+        if (vertex[next.vertex] >= 0) continue;
+        vertex[next.vertex] = queue[q];
+        edge[next.vertex] = next.edge;
+        queue.push_back(next.vertex);
+      }
+    }
+  }
+  std::vector<int> vertex;
+  std::vector<int> edge;
+};
+
 // The skeleton path of `tree` from vertex index `from` to index `to`, the
 // polylines of its edges end to end (repeated junction points kept); the
 // vertex alone when from == to.
@@ -60,20 +82,9 @@ std::vector<Eigen::Vector3d> PathPolyline(const SkeletonTree& tree, int from, in
     throw std::invalid_argument(std::string(caller) + ": vertex index outside [0, " +
                                 std::to_string(n) + ")");
   }
-  // Breadth-first from `from`: the edge each vertex was reached by.
-  const std::vector<std::vector<TreeNeighbor>> adjacency = tree.tree.Adjacency();
-  std::vector<int> came_by(n, -1);
-  std::vector<int> came_from(n, -1);
-  std::vector<int> queue = {from};
-  came_from[from] = from;
-  for (size_t q = 0; q < queue.size(); ++q) {
-    for (const TreeNeighbor& next : adjacency[queue[q]]) {
-      if (came_from[next.vertex] >= 0) continue;
-      came_from[next.vertex] = queue[q];
-      came_by[next.vertex] = next.edge;
-      queue.push_back(next.vertex);
-    }
-  }
+  const ParentsTowards parents(tree, from);
+  const std::vector<int>& came_from = parents.vertex;
+  const std::vector<int>& came_by = parents.edge;
   std::vector<Eigen::Vector3d> path;
   for (int v = to; v != from && came_from[v] >= 0; v = came_from[v]) {
     const TreeEdge& edge = tree.tree.Edge(came_by[v]);
@@ -517,18 +528,7 @@ int BranchVertex(const SkeletonTree& tree, int from, int a, int b) {
                                   ")");
     }
   }
-  // Parents towards `from`, breadth-first.
-  const std::vector<std::vector<TreeNeighbor>> adjacency = tree.tree.Adjacency();
-  std::vector<int> parent(n, -1);
-  parent[from] = from;
-  std::vector<int> queue = {from};
-  for (size_t q = 0; q < queue.size(); ++q) {
-    for (const TreeNeighbor& next : adjacency[queue[q]]) {
-      if (parent[next.vertex] >= 0) continue;
-      parent[next.vertex] = queue[q];
-      queue.push_back(next.vertex);
-    }
-  }
+  const std::vector<int> parent = ParentsTowards(tree, from).vertex;
   std::vector<bool> on_path(n, false);  // from `a` back to `from`
   for (int v = a; parent[v] >= 0; v = parent[v]) {
     on_path[v] = true;
