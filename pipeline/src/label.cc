@@ -313,12 +313,16 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // The distance is of the shape's height as measured, the same for every
   // trial height below and for the final alignment: one list per candidate.
   const double measured_height = subject.height;  // before the trial heights
-  // The leaves added at ground contacts (the blobs' fallback below), per
-  // candidate; the height of the junction they hang from; the candidate's
-  // own leaves that reach a contact.
-  std::vector<std::vector<int>> contact_leaves(candidates.size());
-  std::vector<double> contact_height(candidates.size());
-  std::vector<std::vector<int>> grounded_leaves(candidates.size());
+  // Per candidate, what the blobs' fallback below gave it: the leaves
+  // added at ground contacts (none for a tree as the skeleton gave it), the
+  // tree's own leaves that reach a contact, and the height of the junction
+  // the added ones hang from.
+  struct Grounding {
+    std::vector<int> added;
+    std::vector<int> reaching;
+    double junction_height = 0.0;
+  };
+  std::vector<Grounding> grounding(candidates.size());
   std::vector<AlignmentConstraints> off_cuts;
   std::vector<AlignmentConstraints> off_spurs;
   std::vector<bool> has_spurs;
@@ -334,15 +338,16 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
       // The feet on the leaves added at the ground contacts and nowhere
       // else, neither the head nor a hand on a leaf at the ground, and the
       // legs hanging from the torso or below it.
-      if (contact_leaves[i].empty()) continue;
-      const std::set<int> added(contact_leaves[i].begin(), contact_leaves[i].end());
-      const std::set<int> grounded(grounded_leaves[i].begin(), grounded_leaves[i].end());
+      const Grounding& g = grounding[i];
+      if (g.added.empty()) continue;
+      const std::set<int> added(g.added.begin(), g.added.end());
+      const std::set<int> grounded(g.reaching.begin(), g.reaching.end());
       for (const TreeVertex& d : candidates[i].tree.Vertices()) {
         for (const TreeVertex& p : pattern.Vertices()) {
           const bool foot = PartType(p.label) == "foot";
           if (foot != (added.count(d.id) > 0) ||
               (!foot && !PartType(p.label).empty() && grounded.count(d.id)) ||
-              (p.id == torso_id && d.position && height_of(d) < contact_height[i])) {
+              (p.id == torso_id && d.position && height_of(d) < g.junction_height)) {
             off_cuts[i].forbidden.push_back({p.id, d.id});
           }
         }
@@ -449,11 +454,17 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     }
     return alignment;
   };
-  const auto all_found = [&](const WeightedTree& model, const Alignment& alignment, int candidate) {
+  // How many extremities (head, hands, feet) an alignment leaves unlabelled.
+  const auto num_missing = [&](const WeightedTree& model, const Alignment& alignment,
+                               int candidate) {
+    int missing = 0;
     for (const PartLabel& label : LabelsOf(model, candidates[candidate].tree, alignment)) {
-      if (!PartType(label.name).empty() && !label.found) return false;
+      missing += !PartType(label.name).empty() && !label.found;
     }
-    return true;
+    return missing;
+  };
+  const auto all_found = [&](const WeightedTree& model, const Alignment& alignment, int candidate) {
+    return num_missing(model, alignment, candidate) == 0;
   };
   // The fit of the body model (and of the short-legged one, see below) to
   // the candidates as they are.
@@ -516,15 +527,6 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   // frames.) Measured: no frame of 600 + 400 generated subjects (8 views,
   // clean), 200 under mild or strong noise, or 200 at 4 or 6 views is
   // changed, on cached skeletons.
-  // How many extremities a choice labels.
-  const auto num_found = [&](const Choice& c) {
-    int found = 0;
-    const WeightedTree& tree = candidates[c.fit.candidate].tree;
-    for (const PartLabel& label : LabelsOf(c.model, tree, c.alignment)) {
-      found += !PartType(label.name).empty() && label.found;
-    }
-    return found;
-  };
   bool legless = true;  // no leaf of the chosen tree within 0.15 x height of the floor
   {
     const WeightedTree& tree = candidates[choice.fit.candidate].tree;
@@ -547,6 +549,7 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     const size_t num_plain = candidates.size();
     for (size_t i = 0; i < num_plain && contacts.size() >= 2; ++i) {
       const std::vector<std::vector<TreeNeighbor>> adjacency = candidates[i].tree.Adjacency();
+      const std::vector<int> reaching = LeavesReachingAny(candidates[i], points, measured_height);
       for (int j = 0; j < candidates[i].tree.NumVertices(); ++j) {
         const TreeVertex& junction = candidates[i].tree.Vertex(j);
         if (adjacency[j].size() < 3 || !junction.position ||
@@ -554,38 +557,37 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
           continue;
         }
         SkeletonTree hung = candidates[i];
-        std::vector<int> reaching = LeavesReachingAny(hung, points, measured_height);
-        std::vector<int> leaves = AddGroundContactLeaves(contacts, ToEigen(*junction.position),
-                                                         candidates[i].radius[j], &hung);
-        if (leaves.empty()) continue;
-        contact_height.push_back(height_of(junction));  // before candidates grow
+        Grounding g;
+        g.added = AddGroundContactLeaves(contacts, ToEigen(*junction.position),
+                                         candidates[i].radius[j], &hung);
+        if (g.added.empty()) continue;
+        g.reaching = reaching;
+        g.junction_height = height_of(junction);  // before candidates grow
         candidates.push_back(std::move(hung));
-        contact_leaves.push_back(std::move(leaves));
-        grounded_leaves.push_back(std::move(reaching));
+        grounding.push_back(std::move(g));
       }
     }
     if (candidates.size() > num_plain) {
       const size_t plain_fits = result->height_fits.size();
-      const int plain_found = num_found(choice);
+      const int plain_missing =
+          num_missing(choice.model, choice.alignment, choice.fit.candidate);
       make_rules();
       Choice grounded = choose();
       // More extremities labelled first, then the fit; and only an
       // alignment that keeps the rules above (align_fit's last resort, an
       // unconstrained one, does not count).
-      const int found = num_found(grounded);
-      if ((found > plain_found ||
-           (found == plain_found && grounded.fit.relative < choice.fit.relative)) &&
+      const int missing = num_missing(grounded.model, grounded.alignment, grounded.fit.candidate);
+      if ((missing < plain_missing ||
+           (missing == plain_missing && grounded.fit.relative < choice.fit.relative)) &&
           CheckAlignment(grounded.model, candidates[grounded.fit.candidate].tree,
                          grounded.alignment, grounded.rules)) {
         choice = std::move(grounded);
         result->height_fits.erase(result->height_fits.begin(),
                                   result->height_fits.begin() + plain_fits);
-        result->contact_leaves = contact_leaves[choice.fit.candidate];
+        result->contact_leaves = grounding[choice.fit.candidate].added;
       } else {
         candidates.resize(num_plain);
-        contact_leaves.resize(num_plain);
-        contact_height.resize(num_plain);
-        grounded_leaves.resize(num_plain);
+        grounding.resize(num_plain);
         make_rules();
         result->height_fits.resize(plain_fits);
       }
