@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../lobed_blob.h"
 #include "cli_fixture.h"
 
 namespace poseinit {
@@ -187,17 +188,12 @@ TEST_F(LabelCliTest, HullOffsetIsRecordedAndCheckedForRange) {
 }
 
 TEST_F(LabelCliTest, ABlobStandsOnItsGroundContacts) {
-  // Five overlapping boxes (a body, a head, arms straight out, two low
-  // lobes for legs; see LabelTest.ABlobWhoseLegsAreLobesStandsOnItsFeet),
-  // one OBJ that --repair makes one closed surface.
+  // The lobed blob's five overlapping boxes (testing_blob; see
+  // LabelTest.ABlobWhoseLegsAreLobesStandsOnItsFeet), one OBJ that --repair
+  // makes one closed surface.
   std::string obj;
   int base = 1;
-  const double boxes[5][6] = {{-0.6, 0.15, -0.4, 0.6, 1.3, 0.4},
-                              {-0.5, 1.3, -0.35, 0.5, 2.0, 0.35},
-                              {-1.3, 0.6, -0.15, 1.3, 0.85, 0.15},
-                              {0.12, 0.0, -0.35, 0.6, 0.3, 0.35},
-                              {-0.6, 0.0, -0.35, -0.12, 0.3, 0.35}};
-  for (const auto& b : boxes) {
+  for (const auto& b : testing_blob::kLobedBlobBoxes) {
     for (int i = 0; i < 8; ++i) {
       obj += "v " + std::to_string(b[(i & 1) ? 3 : 0]) + " " + std::to_string(b[(i & 2) ? 4 : 1]) +
              " " + std::to_string(b[(i & 4) ? 5 : 2]) + "\n";

@@ -29,6 +29,7 @@
 #include "poseinit/visualhull/render.h"
 #include "poseinit/visualhull/rig.h"
 #include "poseinit/visualhull/synthetic_human.h"
+#include "../lobed_blob.h"
 #include "../visualhull/test_meshes.h"
 
 namespace poseinit {
@@ -399,19 +400,16 @@ TEST(LabelTest, AHandOnTheHeadLeavesTheHeadItsLeafAtTheCrown) {
   EXPECT_TRUE(LabelSilhouettes(views, "no prior", no_prior).tree.added_leaves.empty());
 }
 
-// A cartoon blob whose legs are lobes of its body (after Greenman): a body
-// 1.2 wide, a head above it, arms straight out at mid-height, and under the
-// body two lobes 0.3 high with a notch 0.15 high between them. The curve
+// A cartoon blob whose legs are lobes of its body (testing_blob): the curve
 // skeleton has the head and the arms but no legs, and the body model alone
 // fits it poorly; the feet then go to leaves at the two ground contacts.
 TEST(LabelTest, ABlobWhoseLegsAreLobesStandsOnItsFeet) {
   using testing_meshes::Concatenate;
   using testing_meshes::MakeBox;
-  TriangleMesh blob = MakeBox({-0.6, 0.15, -0.4}, {0.6, 1.3, 0.4});
-  blob = Concatenate(blob, MakeBox({-0.5, 1.3, -0.35}, {0.5, 2.0, 0.35}));
-  blob = Concatenate(blob, MakeBox({-1.3, 0.6, -0.15}, {1.3, 0.85, 0.15}));
-  blob = Concatenate(blob, MakeBox({0.12, 0.0, -0.35}, {0.6, 0.3, 0.35}));
-  blob = Concatenate(blob, MakeBox({-0.6, 0.0, -0.35}, {-0.12, 0.3, 0.35}));
+  TriangleMesh blob;
+  for (const auto& b : testing_blob::kLobedBlobBoxes) {
+    blob = Concatenate(blob, MakeBox({b[0], b[1], b[2]}, {b[3], b[4], b[5]}));
+  }
   LabelOptions options;
   options.mesh_prep.repair = true;         // overlapping boxes: one closed surface
   options.facing = Eigen::Vector3d(0, 0, 1);  // left is +x
