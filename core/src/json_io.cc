@@ -1,6 +1,7 @@
 // Copyright poseinit authors.
 #include "poseinit/core/json_io.h"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <charconv>
@@ -39,19 +40,7 @@ class Reader {
 
   /// The document, which must be a JSON object.
   Json Parse(const std::string& text) const {
-    Json document;
-    try {
-      document = Json::parse(text);
-    } catch (const Json::exception& e) {
-      // Drop nlohmann's "[json.exception.parse_error.101] " tag; keep the
-      // position ("at line 3, column 7") and the explanation.
-      std::string what = e.what();
-      const size_t tag_end = what.find("] ");
-      if (!what.empty() && what[0] == '[' && tag_end != std::string::npos) {
-        what = what.substr(tag_end + 2);
-      }
-      Fail("malformed JSON: " + what);
-    }
+    Json document = ParseJsonText(text, source_);
     if (!document.is_object()) {
       Fail("the document is not a JSON object but " +
            std::string(document.type_name()));
@@ -164,12 +153,240 @@ OrderedJson PairsToJson(const std::vector<EdgeIds>& pairs) {
   return array;
 }
 
+/// Drops a leading "[json.exception.parse_error.101] " tag from nlohmann's
+/// message, and any position clause (the caller reports its own).
+std::string PlainWhat(const std::string& what) {
+  std::string text = what;
+  const size_t tag_end = text.find("] ");
+  if (!text.empty() && text[0] == '[' && tag_end != std::string::npos) {
+    text = text.substr(tag_end + 2);
+  }
+  // "parse error at line 1, column 5: syntax error ..." -> "syntax error ..."
+  const std::string prefix = "parse error at line ";
+  if (text.compare(0, prefix.size(), prefix) == 0) {
+    const size_t colon = text.find(": ");
+    if (colon != std::string::npos) text = text.substr(colon + 2);
+  } else if (text.compare(0, 13, "parse error: ") == 0) {
+    text = text.substr(13);
+  }
+  return text;
+}
+
+/// Keeps a message on one printable ASCII line (binary garbage in the input
+/// echoes into nlohmann's "last read: '...'").
+std::string Printable(const std::string& text, size_t max_length = 160) {
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    out += byte >= 0x20 && byte < 0x7f ? c : '?';
+    if (out.size() >= max_length) {
+      out += "...";
+      break;
+    }
+  }
+  return out;
+}
+
+/// "line L, column C" of byte `position` (nlohmann counts the byte after
+/// the offending token; clamp to the text).
+std::string LineColumn(const std::string& text, size_t position) {
+  position = std::min(position, text.size());
+  size_t line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < position; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  const size_t column = position - line_start;
+  return "line " + std::to_string(line) + ", column " +
+         std::to_string(column == 0 ? 1 : column);
+}
+
+/// The byte after the bracket that opens level max_depth + 1 (strings
+/// skipped), for the message of a document nested too deep.
+size_t TooDeepAt(const std::string& text, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return i + 1;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return text.size();
+}
+
+/// Builds the document like nlohmann's own DOM parser, but refuses to open a
+/// container deeper than max_depth, and knows the key path of the value
+/// being read, for errors.
+class DepthLimitedBuilder : public nlohmann::json_sax<Json> {
+ public:
+  explicit DepthLimitedBuilder(int max_depth) : max_depth_(max_depth) {}
+
+  bool null() override { return Put(Json(nullptr)); }
+  bool boolean(bool value) override { return Put(Json(value)); }
+  bool number_integer(number_integer_t value) override {
+    return Put(Json(value));
+  }
+  bool number_unsigned(number_unsigned_t value) override {
+    return Put(Json(value));
+  }
+  bool number_float(number_float_t value, const string_t& /*text*/) override {
+    return Put(Json(value));
+  }
+  bool string(string_t& value) override { return Put(Json(std::move(value))); }
+  bool binary(binary_t& value) override {
+    return Put(Json::binary(std::move(value)));
+  }
+  bool start_object(std::size_t /*elements*/) override {
+    return Open(Json::object());
+  }
+  bool key(string_t& value) override {
+    frames_.back().key = value;
+    return true;
+  }
+  bool end_object() override { return Close(); }
+  bool start_array(std::size_t /*elements*/) override {
+    return Open(Json::array());
+  }
+  bool end_array() override { return Close(); }
+  bool parse_error(std::size_t position, const std::string& /*last_token*/,
+                   const nlohmann::detail::exception& error) override {
+    error_position_ = position;
+    error_what_ = error.what();
+    error_is_overflow_ = error.id == 406;
+    return false;
+  }
+
+  bool too_deep() const { return too_deep_; }
+  size_t error_position() const { return error_position_; }
+  const std::string& error_what() const { return error_what_; }
+  bool error_is_overflow() const { return error_is_overflow_; }
+  Json TakeDocument() { return std::move(document_); }
+
+  /// The key path of the value being read, like "pose.left_knee[1]"; empty
+  /// at the top level.
+  std::string Path() const {
+    std::string path;
+    for (size_t i = 0; i < frames_.size(); ++i) {
+      const Frame& frame = frames_[i];
+      if (frame.value->is_array()) {
+        // The deeper frame is the array's last element; otherwise the value
+        // being read would be the next one.
+        size_t index = frame.value->size();
+        if (i + 1 < frames_.size() && index > 0) --index;
+        path += "[" + std::to_string(index) + "]";
+      } else {
+        path += (path.empty() ? "" : ".") + frame.key;
+      }
+    }
+    return path;
+  }
+
+ private:
+  struct Frame {
+    Json* value;
+    std::string key;  // the current member's key, for objects
+  };
+
+  /// Stores `value` where the parser is and returns where it went.
+  Json* Store(Json value) {
+    if (frames_.empty()) {
+      document_ = std::move(value);
+      return &document_;
+    }
+    Frame& frame = frames_.back();
+    if (frame.value->is_array()) {
+      frame.value->push_back(std::move(value));
+      return &frame.value->back();
+    }
+    Json& slot = (*frame.value)[frame.key];
+    slot = std::move(value);
+    return &slot;
+  }
+
+  bool Put(Json value) {
+    Store(std::move(value));
+    return true;
+  }
+
+  bool Open(Json container) {
+    if (static_cast<int>(frames_.size()) >= max_depth_) {
+      too_deep_ = true;
+      return false;
+    }
+    frames_.push_back({Store(std::move(container)), {}});
+    return true;
+  }
+
+  bool Close() {
+    frames_.pop_back();
+    return true;
+  }
+
+  int max_depth_;
+  Json document_;
+  std::vector<Frame> frames_;
+  bool too_deep_ = false;
+  size_t error_position_ = 0;
+  std::string error_what_;
+  bool error_is_overflow_ = false;
+};
+
 std::string Dump(const OrderedJson& document, int indent) {
   return document.dump(indent < 0 ? -1 : indent, ' ', false,
                        OrderedJson::error_handler_t::replace);
 }
 
 }  // namespace
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source,
+                             int max_depth) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw std::invalid_argument(source + ": malformed JSON: the text is empty");
+  }
+  DepthLimitedBuilder builder(max_depth);
+  // No nlohmann exception escapes: errors go to builder.parse_error().
+  const bool ok = Json::sax_parse(text, &builder);
+  if (builder.too_deep()) {
+    throw std::invalid_argument(source + ": JSON nested deeper than " +
+                                std::to_string(max_depth) + " levels (at " +
+                                LineColumn(text, TooDeepAt(text, max_depth)) +
+                                ")");
+  }
+  if (!ok) {
+    const std::string where = LineColumn(text, builder.error_position());
+    if (builder.error_is_overflow()) {
+      // The overflowing literal ends at the error position.
+      size_t end = std::min(builder.error_position(), text.size());
+      size_t begin = end;
+      while (begin > 0 && std::strchr("0123456789+-.eE", text[begin - 1])) {
+        --begin;
+      }
+      const std::string literal = Printable(text.substr(begin, end - begin));
+      const std::string at = LineColumn(text, begin + 1);
+      const std::string path = builder.Path();
+      throw std::invalid_argument(source + ": " +
+                                  (path.empty() ? "" : path + ": ") + literal +
+                                  " is not a finite number (" + at + ")");
+    }
+    throw std::invalid_argument(source + ": malformed JSON at " + where +
+                                ": " + Printable(PlainWhat(builder.error_what())));
+  }
+  return builder.TakeDocument();
+}
 
 WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
   const Reader reader(source);

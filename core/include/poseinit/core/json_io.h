@@ -3,10 +3,27 @@
 
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "poseinit/core/alignment.h"
 #include "poseinit/core/weighted_tree.h"
 
 namespace poseinit {
+
+/// Largest nesting depth of a JSON document poseinit reads (objects and arrays).
+constexpr int kMaxJsonDepth = 64;
+
+/// Parses JSON text with nlohmann, refusing documents nested deeper than
+/// max_depth (checked while parsing, through nlohmann's SAX interface, so
+/// nothing deep is ever built, and nothing recursive ever walks it). Throws
+/// std::invalid_argument, never nlohmann's "[json.exception...]" tags:
+///   "<source>: malformed JSON: the text is empty",
+///   "<source>: malformed JSON at line L, column C: <what>",
+///   "<source>: <key path>: 1e400 is not a finite number (line L, column C)",
+///   "<source>: JSON nested deeper than 64 levels (at line L, column C)".
+/// The result's type is nlohmann::json; include <nlohmann/json.hpp> to use it.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source,
+                             int max_depth = kMaxJsonDepth);
 
 /// Tree JSON (schema_version 1):
 ///   {"schema_version": 1, "root": 1,            // root optional
