@@ -1,6 +1,8 @@
 // Copyright poseinit authors.
 #include "poseinit/core/json_io.h"
 
+#include "poseinit/core/json_reader.h"
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -28,114 +30,24 @@ using OrderedJson = nlohmann::ordered_json;
 
 constexpr int kSchemaVersion = 1;
 
-/// Parses JSON text and reads its fields, naming `source` and the field in
-/// every error.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+using Reader = JsonReader;
 
-  [[noreturn]] void Fail(const std::string& problem) const {
-    throw std::invalid_argument(source_ + ": " + problem);
+/// [u, v], two vertex ids.
+EdgeIds Pair(const Reader& reader, const Json& value, const std::string& path) {
+  if (!value.is_array() || value.size() != 2) {
+    reader.Fail(path + " is not a pair of vertex ids: " + Reader::Show(value));
   }
+  return {reader.Int(value[0], path + "[0]"), reader.Int(value[1], path + "[1]")};
+}
 
-  /// The document, which must be a JSON object.
-  Json Parse(const std::string& text) const {
-    Json document = ParseJsonText(text, source_);
-    if (!document.is_object()) {
-      Fail("the document is not a JSON object but " +
-           std::string(document.type_name()));
-    }
-    return document;
+std::vector<EdgeIds> Pairs(const Reader& reader, const Json& value,
+                           const std::string& path) {
+  std::vector<EdgeIds> pairs;
+  for (size_t i = 0; i < reader.Array(value, path).size(); ++i) {
+    pairs.push_back(Pair(reader, value[i], path + "[" + std::to_string(i) + "]"));
   }
-
-  /// Accepts a missing schema_version; a present one must be 1.
-  void CheckSchemaVersion(const Json& document) const {
-    const auto it = document.find("schema_version");
-    if (it == document.end()) return;
-    if (!it->is_number_integer() || it->get<int64_t>() != kSchemaVersion) {
-      Fail("schema_version " + Show(*it) + " is not supported (expected " +
-           std::to_string(kSchemaVersion) + ")");
-    }
-  }
-
-  /// The member `key` of `object` (whose name is `path`); throws when it is
-  /// absent.
-  const Json& Member(const Json& object, const std::string& key,
-                     const std::string& path) const {
-    const auto it = object.find(key);
-    if (it == object.end()) {
-      Fail(path.empty() ? "missing \"" + key + "\""
-                        : path + " has no \"" + key + "\"");
-    }
-    return *it;
-  }
-
-  const Json& Object(const Json& value, const std::string& path) const {
-    if (!value.is_object()) Fail(path + " is not an object: " + Show(value));
-    return value;
-  }
-
-  const Json& Array(const Json& value, const std::string& path) const {
-    if (!value.is_array()) Fail(path + " is not an array: " + Show(value));
-    return value;
-  }
-
-  int Int(const Json& value, const std::string& path) const {
-    if (!value.is_number_integer()) {
-      Fail(path + " is not an integer: " + Show(value));
-    }
-    const bool fits =
-        value.is_number_unsigned()
-            ? value.get<uint64_t>() <=
-                  static_cast<uint64_t>(std::numeric_limits<int>::max())
-            : value.get<int64_t>() >= std::numeric_limits<int>::min() &&
-                  value.get<int64_t>() <= std::numeric_limits<int>::max();
-    if (!fits) Fail(path + " " + Show(value) + " is out of the range of int");
-    return value.is_number_unsigned() ? static_cast<int>(value.get<uint64_t>())
-                                      : static_cast<int>(value.get<int64_t>());
-  }
-
-  /// A finite number.
-  double Number(const Json& value, const std::string& path) const {
-    if (!value.is_number()) Fail(path + " is not a number: " + Show(value));
-    const double number = value.get<double>();
-    if (!std::isfinite(number)) Fail(path + " is not finite: " + Show(value));
-    return number;
-  }
-
-  std::string String(const Json& value, const std::string& path) const {
-    if (!value.is_string()) Fail(path + " is not a string: " + Show(value));
-    return value.get<std::string>();
-  }
-
-  /// [u, v], two vertex ids.
-  EdgeIds Pair(const Json& value, const std::string& path) const {
-    if (!value.is_array() || value.size() != 2) {
-      Fail(path + " is not a pair of vertex ids: " + Show(value));
-    }
-    return {Int(value[0], path + "[0]"), Int(value[1], path + "[1]")};
-  }
-
-  std::vector<EdgeIds> Pairs(const Json& value, const std::string& path) const {
-    std::vector<EdgeIds> pairs;
-    for (size_t i = 0; i < Array(value, path).size(); ++i) {
-      pairs.push_back(Pair(value[i], path + "[" + std::to_string(i) + "]"));
-    }
-    return pairs;
-  }
-
-  /// A value, short enough for a message.
-  static std::string Show(const Json& value) {
-    std::string text =
-        value.dump(-1, ' ', false, Json::error_handler_t::replace);
-    constexpr size_t kMaxLength = 40;
-    if (text.size() > kMaxLength) text = text.substr(0, kMaxLength) + "...";
-    return text;
-  }
-
- private:
-  std::string source_;
-};
+  return pairs;
+}
 
 /// An optional member; null counts as absent.
 const Json* Optional(const Json& object, const std::string& key) {
@@ -529,18 +441,18 @@ Alignment ParseAlignmentJson(const std::string& text,
         reader.Int(kept[i], Index("kept_data_vertices", i)));
   }
   alignment.deleted_pattern_edges =
-      reader.Pairs(member("deleted_pattern_edges"), "deleted_pattern_edges");
+      Pairs(reader, member("deleted_pattern_edges"), "deleted_pattern_edges");
   alignment.deleted_data_edges =
-      reader.Pairs(member("deleted_data_edges"), "deleted_data_edges");
+      Pairs(reader, member("deleted_data_edges"), "deleted_data_edges");
 
   const Json& matches = reader.Array(member("matches"), "matches");
   for (size_t i = 0; i < matches.size(); ++i) {
     const std::string path = Index("matches", i);
     const Json& entry = reader.Object(matches[i], path);
     AlignmentMatch match;
-    match.pattern_edges = reader.Pairs(
+    match.pattern_edges = Pairs(reader, 
         reader.Member(entry, "pattern_edges", path), path + ".pattern_edges");
-    match.data_edges = reader.Pairs(reader.Member(entry, "data_edges", path),
+    match.data_edges = Pairs(reader, reader.Member(entry, "data_edges", path),
                                     path + ".data_edges");
     match.cost =
         reader.Number(reader.Member(entry, "cost", path), path + ".cost");
