@@ -9,11 +9,22 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(POSEINIT_CORE_ONLY "Build only core and its tests (sanitizer builds)" OFF)
+# libFuzzer targets of the readers (tests/fuzz, scripts/fuzz): clang, with
+# POSEINIT_SANITIZE=address,undefined; builds core, visualhull and the
+# targets only.
+option(POSEINIT_FUZZ "Build only the fuzz targets in tests/fuzz (clang)" OFF)
 set(POSEINIT_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
 if(POSEINIT_SANITIZE)
   add_compile_options(-fsanitize=${POSEINIT_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${POSEINIT_SANITIZE})
+endif()
+if(POSEINIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "POSEINIT_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Coverage for libFuzzer in every library; the targets add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 add_compile_options(-Wall -Wextra)
 
@@ -27,6 +38,15 @@ enable_testing()
 include(GoogleTest)
 
 add_subdirectory(core)
+if(POSEINIT_FUZZ)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  find_package(OpenMesh CONFIG REQUIRED)
+  find_package(Threads REQUIRED)
+  add_subdirectory(visualhull)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 if(NOT POSEINIT_CORE_ONLY)
   find_package(CLI11 REQUIRED)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
