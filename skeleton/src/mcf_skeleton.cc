@@ -13,8 +13,10 @@
 
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -108,6 +110,8 @@ template <>
 void poseinit::mcf_internal::Skeletonization::compute_voronoi_pole();
 template <>
 std::size_t poseinit::mcf_internal::Skeletonization::split_flat_triangles();
+template <>
+std::size_t poseinit::mcf_internal::Skeletonization::collapse_short_edges();
 
 template <>
 void poseinit::mcf_internal::Skeletonization::contract_geometry() {
@@ -318,6 +322,86 @@ std::size_t poseinit::mcf_internal::Skeletonization::split_flat_triangles() {
     target(en, m_tmesh)->vertices.clear();
     ++cnt;
   }
+  return cnt;
+}
+
+template <>
+std::size_t poseinit::mcf_internal::Skeletonization::collapse_short_edges() {
+  // CGAL keeps the edges waiting to be collapsed in a std::set<edge_descriptor>,
+  // which orders them by the addresses of their halfedges. The order of the
+  // collapses, and so the skeleton, then depended on where the allocator had
+  // put the meso-skeleton's halfedges, which depends on everything the process
+  // (and its other threads) allocated before: the same hull gave a different
+  // skeleton on every run of `label`. Here an edge is keyed by the rank of its
+  // first halfedge in the mesh's halfedge list, which is the same on every run
+  // (the list keeps insertion order); otherwise the steps are CGAL's.
+  std::vector<halfedge_descriptor> by_rank;
+  by_rank.reserve(num_halfedges(m_tmesh));
+  auto number_halfedges = [&] {
+    by_rank.clear();
+    std::size_t rank = 0;
+    for (halfedge_descriptor hd : halfedges(m_tmesh)) {
+      put(m_hedge_id_pmap, hd, rank++);
+      by_rank.push_back(hd);
+    }
+  };
+  number_halfedges();
+  auto key = [&](halfedge_descriptor h) -> std::size_t {
+    return std::min<std::size_t>(get(m_hedge_id_pmap, h),
+                                 get(m_hedge_id_pmap, opposite(h, m_tmesh)));
+  };
+  auto edge_at = [&](std::size_t k) { return edge(by_rank[k], m_tmesh); };
+
+  std::size_t cnt = 0, prev_cnt = 0;
+  std::set<std::size_t> edges_to_collapse, non_topologically_valid_collapses;
+  for (edge_descriptor ed : edges(m_tmesh)) {
+    if (edge_should_be_collapsed(ed)) edges_to_collapse.insert(key(halfedge(ed, m_tmesh)));
+  }
+  do {
+    prev_cnt = cnt;
+    while (!edges_to_collapse.empty()) {
+      const std::size_t k = *edges_to_collapse.begin();
+      edges_to_collapse.erase(edges_to_collapse.begin());
+      const edge_descriptor ed = edge_at(k);
+      // Skip an edge that became long enough.
+      if (!edge_should_be_collapsed(ed)) continue;
+      if (!Euler::does_satisfy_link_condition(ed, m_tmesh)) {
+        non_topologically_valid_collapses.insert(k);
+        continue;
+      }
+      const halfedge_descriptor h = halfedge(ed, m_tmesh);
+      const vertex_descriptor vi = source(h, m_tmesh);
+      const vertex_descriptor vj = target(h, m_tmesh);
+      const Point p = m_traits.construct_midpoint_3_object()(get(vertex_point, m_tmesh, vi),
+                                                             get(vertex_point, m_tmesh, vj));
+      // The edges that the collapse removes with this one.
+      const std::size_t removed_a = key(prev(h, m_tmesh));
+      const std::size_t removed_b = key(prev(opposite(h, m_tmesh), m_tmesh));
+      edges_to_collapse.erase(removed_a);
+      edges_to_collapse.erase(removed_b);
+      non_topologically_valid_collapses.erase(k);
+      non_topologically_valid_collapses.erase(removed_a);
+      non_topologically_valid_collapses.erase(removed_b);
+
+      // The mesh is closed: the target of h is the vertex kept.
+      put(m_tmesh_point_pmap, vj, p);
+      std::vector<Input_vertex_descriptor>& vec_kept = vj->vertices;
+      std::vector<Input_vertex_descriptor>& vec_removed = vi->vertices;
+      vec_kept.insert(vec_kept.end(), vec_removed.begin(), vec_removed.end());
+      if (vi->is_fixed) vj->is_fixed = true;
+      update_pole(vi, vj);
+      const vertex_descriptor v = Euler::collapse_edge(ed, m_tmesh);
+      for (edge_descriptor oed : out_edges(v, m_tmesh)) {
+        if (edge_should_be_collapsed(oed)) edges_to_collapse.insert(key(halfedge(oed, m_tmesh)));
+      }
+      ++cnt;
+    }
+    if (prev_cnt == cnt) break;
+    edges_to_collapse.swap(non_topologically_valid_collapses);
+  } while (!edges_to_collapse.empty());
+  // Halfedge ids back to their ranks, without the removed ones, as the
+  // flow's next steps expect them.
+  number_halfedges();
   return cnt;
 }
 

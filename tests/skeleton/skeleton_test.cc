@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "poseinit/skeleton/skeleton_tree.h"
@@ -257,6 +259,43 @@ TEST(McfSkeletonTest, HandsOnHipsGivesCandidateTreesWithFiveLeaves) {
             << " with 5 leaves\n";
   EXPECT_GE(trees[0].num_loops_broken, 1);
   EXPECT_GT(with_five_leaves, 0);
+}
+
+// The same mesh gives the same skeleton, bit for bit, whatever the heap
+// looks like: CGAL orders the edges it collapses by halfedge address, which
+// made the skeleton change with what the process had allocated before (and
+// with other threads' allocations). Between the runs here the heap is
+// reshaped: blocks of many sizes kept alive and freed in another order, and
+// a thread that allocates while the skeleton is computed.
+TEST(McfSkeletonTest, SameSkeletonWhateverTheHeap) {
+  SyntheticHumanOptions options;
+  options.grid_spacing = 0.02;  // about 2k vertices
+  const SyntheticHuman human =
+      MakeSyntheticHuman(NamedPose("walking"), BodyShape(), options);
+  const CurveSkeleton first = ComputeCurveSkeleton(human.mesh.vertices, human.mesh.faces);
+  std::vector<std::vector<char>> kept;
+  for (int round = 0; round < 3; ++round) {
+    for (int i = 0; i < 4000; ++i) kept.emplace_back(static_cast<size_t>(16 + (i * 37 + round * 101) % 400));
+    for (size_t i = round; i < kept.size(); i += 3) std::vector<char>().swap(kept[i]);
+    std::atomic<bool> stop{false};
+    std::thread noise([&stop] {
+      std::vector<std::vector<int>> blocks;
+      while (!stop) {
+        blocks.emplace_back(static_cast<size_t>(8 + blocks.size() % 97));
+        if (blocks.size() > 5000) blocks.clear();
+      }
+    });
+    const CurveSkeleton again = ComputeCurveSkeleton(human.mesh.vertices, human.mesh.faces);
+    stop = true;
+    noise.join();
+    ASSERT_EQ(again.positions.size(), first.positions.size()) << "round " << round;
+    for (size_t v = 0; v < first.positions.size(); ++v) {
+      ASSERT_EQ(again.positions[v], first.positions[v]) << "round " << round << ", vertex " << v;
+      ASSERT_EQ(again.radius[v], first.radius[v]) << "round " << round << ", vertex " << v;
+      ASSERT_EQ(again.mesh_vertices[v], first.mesh_vertices[v]) << "round " << round;
+    }
+    ASSERT_EQ(again.edges, first.edges) << "round " << round;
+  }
 }
 
 TEST(McfSkeletonPreconditionsTest, OpenMeshThrowsNamingIt) {

@@ -110,8 +110,9 @@ struct CurveSkeleton {
 /// preconditions first and throws std::invalid_argument naming the failed
 /// one ("skeleton: mesh is open (boundary edges): ..."); also throws for
 /// options that fail Check and for more than options.max_vertices
-/// vertices. The result depends on memory layout (CGAL orders some sets by
-/// pointer): rely on its topology, not on its counts. About 40 us per mesh
+/// vertices. The same mesh gives the same skeleton on every run and in any
+/// thread (CGAL 5.5's edge collapses, which it orders by address, are
+/// ordered here by the edges' place in the mesh). About 40 us per mesh
 /// vertex.
 CurveSkeleton ComputeCurveSkeleton(const SkeletonMeshVertices& vertices,
                                    const SkeletonMeshFaces& faces,
