@@ -30,7 +30,7 @@ if(NOT POSEINIT_CORE_ONLY)
   gtest_discover_tests(visualhull_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(skeleton_tests skeleton/skeleton_test.cc skeleton/skeleton_tree_test.cc)
-  target_link_libraries(skeleton_tests PRIVATE poseinit::skeleton poseinit::visualhull
+  target_link_libraries(skeleton_tests PRIVATE poseinit::skeleton poseinit::visualhull Threads::Threads
     GTest::gtest GTest::gtest_main)
   gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
@@ -69,6 +69,15 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
   add_dependencies(label_cli_tests poseinit)
   gtest_discover_tests(label_cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(determinism_cli_tests e2e/determinism_cli_test.cc)
+  target_link_libraries(determinism_cli_tests PRIVATE nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main)
+  target_compile_definitions(determinism_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(determinism_cli_tests poseinit)
+  gtest_discover_tests(determinism_cli_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(skeleton_cli_tests e2e/skeleton_cli_test.cc)
   target_link_libraries(skeleton_cli_tests PRIVATE poseinit::core GTest::gtest GTest::gtest_main)
