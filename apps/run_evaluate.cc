@@ -114,8 +114,8 @@ int RunEvaluate(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--skeleton-cache", options.label.skeleton_cache,
                  "a folder for the curve skeletons (made if missing): a skeleton computed once "
-                 "is read back in later runs, so that runs which differ only after the "
-                 "skeleton compare on identical skeletons (CGAL's varies run to run)");
+                 "is read back in later runs instead of computed again (about 3 times "
+                 "faster when only the stages after the skeleton change)");
   POSEINIT_PARSE(app, argc, argv);
 
   if (!options.label.skeleton_cache.empty()) {

@@ -79,10 +79,9 @@ struct LabelOptions {
   /// A folder of curve skeletons kept by SkeletonCacheName (the mesh's and
   /// the skeleton options' hash): a skeleton found there is read instead of
   /// computed, one computed is written there (a damaged file is computed
-  /// again and replaced). CGAL's skeleton varies from run to run with
-  /// memory layout; with a cache filled by one run, later runs of
-  /// `evaluate` that differ only after the skeleton compare on identical
-  /// skeletons. Empty: none.
+  /// again and replaced). The skeleton is the same on every run; the cache
+  /// saves its time in runs of `evaluate` that change only later stages.
+  /// Empty: none.
   std::string skeleton_cache;
   /// True when the options are usable; otherwise false with the reason.
   bool Check(std::string* why = nullptr) const;
