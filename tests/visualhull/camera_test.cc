@@ -304,7 +304,7 @@ CameraSet FullSet() {
   set.cameras[2].image.clear();
   set.cameras[3].width = 1;
   set.cameras[3].height = 100000;
-  set.cameras[4].fx = 1.0 / 3.0;
+  set.cameras[4].fx = 2000.0 / 3.0;  // not a short decimal
   return set;
 }
 

@@ -2,6 +2,7 @@
 #include "poseinit/visualhull/camera.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +14,11 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kRotationTolerance = 1e-6;
+// Camera::Check's sanity ranges (camera.h).
+constexpr int kMaxImageSide = 100000;
+constexpr double kMinFocalPerSide = 0.001;
+constexpr double kMaxFocalPerSide = 10000.0;
+constexpr double kMaxPrincipalOffset = 10.0;
 
 // The eight coefficients (k1 k2 p1 p2 k3 k4 k5 k6), missing ones zero.
 std::array<double, 8> Coefficients(const std::vector<double>& distortion) {
@@ -135,13 +141,28 @@ Eigen::Vector3d Camera::BackProject(const Eigen::Vector2d& pixel,
 bool Camera::Check(std::string* why) const {
   std::ostringstream reason;
   const Eigen::Matrix3d& r = camera_from_world_rotation;
+  const double side = std::max(width, height);
   if (width <= 0 || height <= 0) {
     reason << "image size " << width << "x" << height << " is not positive";
+  } else if (width > kMaxImageSide || height > kMaxImageSide) {
+    reason << "image size " << width << "x" << height << " is too large (at most "
+           << kMaxImageSide << " pixels a side)";
   } else if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 0 && fy > 0)) {
     reason << "focal lengths fx " << fx << ", fy " << fy
            << " are not positive and finite";
+  } else if (!(fx >= kMinFocalPerSide * side && fx <= kMaxFocalPerSide * side &&
+               fy >= kMinFocalPerSide * side && fy <= kMaxFocalPerSide * side)) {
+    reason << "focal lengths fx " << fx << ", fy " << fy << " are absurd for a " << width
+           << "x" << height << " image (they must lie between " << kMinFocalPerSide
+           << " and " << kMaxFocalPerSide << " times its longer side, " << side
+           << " pixels)";
   } else if (!(std::isfinite(cx) && std::isfinite(cy))) {
     reason << "principal point (" << cx << ", " << cy << ") is not finite";
+  } else if (!(std::abs(cx - 0.5 * width) <= kMaxPrincipalOffset * side &&
+               std::abs(cy - 0.5 * height) <= kMaxPrincipalOffset * side)) {
+    reason << "principal point (" << cx << ", " << cy << ") is far outside the " << width
+           << "x" << height << " image (at most " << kMaxPrincipalOffset
+           << " times its longer side from its centre)";
   } else if (distortion.size() > 8) {
     reason << distortion.size()
            << " distortion coefficients (at most 8: k1 k2 p1 p2 k3 k4 k5 k6)";

@@ -1441,6 +1441,9 @@ bool HullOptions::Check(std::string* why) const {
                   VectorText(bbox->min()) + " to " + VectorText(bbox->max()));
     }
   }
+  if (max_voxels < 1000 || max_voxels > 2147483647) {
+    return fail("max_voxels must be in [1000, 2147483647], got " + std::to_string(max_voxels));
+  }
   if (min_views < 1) return fail("min_views must be >= 1, got " + std::to_string(min_views));
   if (max_misses < 0 || max_misses > 8) {
     return fail("max_misses must be in [0, 8] views, got " + std::to_string(max_misses));
@@ -1546,10 +1549,14 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
   Eigen::Vector3d origin;
   GridForBox(box, spacing, n, &origin);
   const double total = static_cast<double>(n[0]) * n[1] * n[2];
-  if (total > 2147483647.0) {
+  if (!(total <= static_cast<double>(options.max_voxels))) {
     std::ostringstream message;
-    message << "hull options: a grid of " << n[0] << " x " << n[1] << " x " << n[2]
-            << " voxels of " << spacing << " is too large (more than 2^31 voxels)";
+    message << "a grid of " << n[0] << " x " << n[1] << " x " << n[2] << " voxels of "
+            << spacing << " over the working volume " << VectorText(box.min()) << " to "
+            << VectorText(box.max()) << " is too large (" << total << " voxels, more than "
+            << options.max_voxels
+            << "; a coarser --voxel or --resolution, a --bbox, or --max-voxels raises "
+               "the limit)";
     throw std::invalid_argument(message.str());
   }
   OccupancyGrid& occupancy = result.occupancy;
@@ -1711,10 +1718,16 @@ std::string FindCameraFile(const std::string& dir) {
                               ": no camera file (cameras.yaml, *.yaml, *.yml or *_par.txt)");
 }
 
-SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
-                                const MaskReadOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) throw std::invalid_argument("mask options: " + why);
+namespace {
+
+std::string CameraLabelOf(const SilhouetteSet& set, size_t i) {
+  const Camera& camera = set.cameras.cameras[i];
+  return set.camera_file + ": camera #" + std::to_string(i) +
+         (camera.name.empty() ? "" : " (" + camera.name + ")");
+}
+
+// The camera file of `dir_or_camera_file` and its cameras.
+SilhouetteSet ReadSetCameras(const std::string& dir_or_camera_file) {
   std::error_code error;
   SilhouetteSet set;
   set.camera_file = fs::is_directory(dir_or_camera_file, error)
@@ -1724,19 +1737,88 @@ SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
   if (set.cameras.cameras.empty()) {
     throw std::invalid_argument(set.camera_file + ": no cameras");
   }
+  return set;
+}
+
+// The image path of camera i; with `confine`, refused unless it resolves
+// inside the camera file's folder.
+std::string SetImagePath(const SilhouetteSet& set, size_t i, bool confine) {
+  const Camera& camera = set.cameras.cameras[i];
+  const std::string label = CameraLabelOf(set, i);
+  if (camera.image.empty()) {
+    throw std::invalid_argument(label + ": no image (every camera of a silhouette set "
+                                        "needs its silhouette)");
+  }
+  const std::string path = set.cameras.ImagePath(camera);
+  if (confine) {
+    std::error_code error;
+    const fs::path folder_of = fs::path(set.camera_file).parent_path();
+    const fs::path folder = fs::weakly_canonical(
+        fs::absolute(folder_of.empty() ? fs::path(".") : folder_of, error), error);
+    const fs::path resolved = fs::weakly_canonical(fs::absolute(path, error), error);
+    const fs::path relative = resolved.lexically_relative(folder);
+    const std::string first = relative.empty() ? std::string("..") : relative.begin()->string();
+    if (error || first == ".." || relative.is_absolute()) {
+      throw std::invalid_argument(label + ": image " + camera.image + " resolves to " +
+                                  resolved.string() + ", outside the camera file's folder " +
+                                  folder.string() + " (refused by --confine)");
+    }
+  }
+  return path;
+}
+
+}  // namespace
+
+bool SilhouetteSetReadOptions::Check(std::string* why) const {
+  if (!mask.Check(why)) return false;
+  if (max_image_pixels <= 0) {
+    if (why) *why = "max_image_pixels must be > 0, got " + std::to_string(max_image_pixels);
+    return false;
+  }
+  return true;
+}
+
+std::vector<std::string> SilhouetteSetImages(const std::string& dir_or_camera_file,
+                                             const SilhouetteSetReadOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("silhouette set options: " + why);
+  const SilhouetteSet set = ReadSetCameras(dir_or_camera_file);
+  std::vector<std::string> paths;
+  for (size_t i = 0; i < set.cameras.cameras.size(); ++i) {
+    paths.push_back(SetImagePath(set, i, options.confine_to_folder));
+  }
+  return paths;
+}
+
+SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
+                                const SilhouetteSetReadOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("silhouette set options: " + why);
+  SilhouetteSet set = ReadSetCameras(dir_or_camera_file);
   for (size_t i = 0; i < set.cameras.cameras.size(); ++i) {
     const Camera& camera = set.cameras.cameras[i];
-    const std::string label = set.camera_file + ": camera #" + std::to_string(i) +
-                              (camera.name.empty() ? "" : " (" + camera.name + ")");
-    if (camera.image.empty()) {
-      throw std::invalid_argument(label + ": no image (every camera of a silhouette set "
-                                          "needs its silhouette)");
+    const std::string label = CameraLabelOf(set, i);
+    const std::string path = SetImagePath(set, i, options.confine_to_folder);
+    ImageHeader header;
+    try {
+      header = CheckImageFile(path, options.max_image_pixels);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(label + ": image " + e.what());
     }
-    const std::string path = set.cameras.ImagePath(camera);
-    if (!fs::is_regular_file(path, error)) {
-      throw std::invalid_argument(label + ": image " + path + ": no such file");
+    if (!header.format.empty() &&
+        (header.width != camera.width || header.height != camera.height)) {
+      throw std::invalid_argument(label + ": image " + path + " is " +
+                                  std::to_string(header.width) + "x" +
+                                  std::to_string(header.height) +
+                                  " pixels but the camera's is " +
+                                  SizeText(camera.width, camera.height));
     }
-    Mask mask = ReadMask(path, options);
+    Mask mask;
+    try {
+      mask = ReadMask(path, options.mask);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(label + ": image " + e.what());
+    }
     if (mask.width != camera.width || mask.height != camera.height) {
       throw std::invalid_argument(label + ": image " + path + " is " +
                                   SizeText(mask.width, mask.height) +
@@ -1746,6 +1828,13 @@ SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
     set.masks.push_back(std::move(mask));
   }
   return set;
+}
+
+SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
+                                const MaskReadOptions& options) {
+  SilhouetteSetReadOptions read;
+  read.mask = options;
+  return ReadSilhouetteSet(dir_or_camera_file, read);
 }
 
 }  // namespace poseinit

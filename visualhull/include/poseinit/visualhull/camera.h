@@ -55,9 +55,12 @@ struct Camera {
   /// normalised coordinates; NaN when it does not converge, which happens
   /// only far outside the region where the distortion model is invertible).
   Eigen::Vector3d BackProject(const Eigen::Vector2d& pixel, double depth) const;
-  /// True when the camera is usable: positive size and focal lengths,
-  /// finite values, a rotation matrix (orthonormal, det +1 to 1e-6), at
-  /// most 8 distortion coefficients. Otherwise false with the reason.
+  /// True when the camera is usable: an image size of 1 to 100000 pixels a
+  /// side; focal lengths between 0.001 and 10000 times the image's longer
+  /// side (fields of view of about 179.9 down to 0.006 degrees); a principal
+  /// point within 10 times the longer side of the image centre; finite
+  /// values, a rotation matrix (orthonormal, det +1 to 1e-6), at most 8
+  /// distortion coefficients. Otherwise false with the reason.
   bool Check(std::string* why = nullptr) const;
 };
 

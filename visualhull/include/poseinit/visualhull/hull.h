@@ -75,6 +75,12 @@ struct HullOptions {
   /// in every view but the ones that rejected it is full); single voxels are tested one by one. 0 tests every voxel on its
   /// own (the reference). In [0, 10]; the result does not depend on it.
   int block_levels = 4;
+  /// Most voxels of the grid (`--max-voxels`), in [1000, 2^31 - 1]: a
+  /// larger one (a fine --voxel, or a working volume stretched by absurd
+  /// cameras) is refused with a clear error before it is allocated. The
+  /// default 2^28 (268435456; about 5 s and 2 GB; --resolution 1024 on a
+  /// standing subject is 85 million) bounds the work whatever the input.
+  int64_t max_voxels = int64_t{1} << 28;
   /// Threads for every step (std::thread); 0: one per core
   /// (std::thread::hardware_concurrency()).
   int num_threads = 0;

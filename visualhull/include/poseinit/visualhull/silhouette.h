@@ -57,6 +57,29 @@ struct MaskReadOptions {
   bool Check(std::string* why = nullptr) const;
 };
 
+/// Most pixels of a silhouette image by default (CheckImageFile): 50
+/// megapixels, about 7000 x 7000.
+constexpr int64_t kDefaultMaxImagePixels = 50000000;
+
+/// The size of an image file as its header declares it.
+struct ImageHeader {
+  /// "PNG", "JPEG", "BMP", "PNM", or "" when the size was not found in the
+  /// header (another format OpenCV reads; then width and height are 0).
+  std::string format;
+  int64_t width = 0;
+  int64_t height = 0;
+};
+
+/// Checks an image file before it is decoded, without blocking and without
+/// decoding it: it must be a regular file (not a folder, FIFO or device,
+/// which are never opened), not empty, of a format OpenCV reads, and, where
+/// the header declares the size (PNG, JPEG, BMP, PNM), of at most
+/// `max_pixels` pixels (> 0) with positive sides. Returns the header's size.
+/// Throws std::invalid_argument("<path>: <problem>") otherwise; the limit's
+/// message names --max-image-pixels.
+ImageHeader CheckImageFile(const std::string& path,
+                           int64_t max_pixels = kDefaultMaxImagePixels);
+
 /// Reads a silhouette image (any format OpenCV reads; PNG in practice).
 /// Throws std::invalid_argument("<path>: <problem>") when the file is
 /// missing or is not an image, and when the options fail Check().

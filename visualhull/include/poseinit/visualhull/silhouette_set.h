@@ -2,6 +2,7 @@
 // of every camera, as `poseinit render` writes them.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,5 +36,38 @@ std::string FindCameraFile(const std::string& dir);
 /// an image's size differs from the camera's (both sizes given).
 SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
                                 const MaskReadOptions& options = MaskReadOptions());
+
+/// How ReadSilhouetteSet reads a set.
+struct SilhouetteSetReadOptions {
+  /// How each image becomes a mask.
+  MaskReadOptions mask;
+  /// Most pixels of one image (> 0), checked from its header before it is
+  /// decoded (CheckImageFile); `--max-image-pixels`.
+  int64_t max_image_pixels = kDefaultMaxImagePixels;
+  /// For services reading uploaded sets (`--confine`): refuse every image
+  /// whose path, resolved (canonical, symbolic links followed), lies
+  /// outside the camera file's folder ("../../etc/passwd", "/etc/shadow").
+  bool confine_to_folder = false;
+
+  /// False, with the reason, when a field is out of range.
+  bool Check(std::string* why = nullptr) const;
+};
+
+/// ReadSilhouetteSet with every option: each image is checked by
+/// CheckImageFile (a regular file, its header's size within
+/// max_image_pixels and equal to the camera's) before it is decoded, and
+/// confined with confine_to_folder. (An empty silhouette reads;
+/// CarveVisualHull names its view and image.)
+SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
+                                const SilhouetteSetReadOptions& options);
+
+/// The image of every camera of a silhouette set, resolved, without
+/// reading the images: what ReadSilhouetteSet would read. With
+/// options.confine_to_folder, throws as ReadSilhouetteSet does for an image
+/// outside the camera file's folder; and for a camera without an image.
+/// (For commands that read the set through another function, to refuse it
+/// early.)
+std::vector<std::string> SilhouetteSetImages(const std::string& dir_or_camera_file,
+                                             const SilhouetteSetReadOptions& options);
 
 }  // namespace poseinit
