@@ -68,6 +68,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -409,6 +410,14 @@ bool AlignmentOptions::Check(std::string* why) const {
     if (why != nullptr) *why = "max_pattern_states must be at least 1";
     return false;
   }
+  if (max_tree_vertices < 1) {
+    if (why != nullptr) *why = "max_tree_vertices must be at least 1";
+    return false;
+  }
+  if (!(max_alignment_work >= 1)) {
+    if (why != nullptr) *why = "max_alignment_work must be at least 1";
+    return false;
+  }
   return true;
 }
 
@@ -505,6 +514,10 @@ struct Aligner::Impl {
 
   void PreparePattern();
   void PrepareData(const WeightedTree& tree, const std::string& source);
+  // The work Run and the data chain ends will take for dviews, counted
+  // before they are built; CheckWork throws past options.max_alignment_work.
+  double DataWork() const;
+  void CheckWork(const std::string& source, double work) const;
   int IndexOfData(int id) const;
   void SetConstraints(const AlignmentConstraints& constraints,
                       const std::string& source);
@@ -773,6 +786,12 @@ void Aligner::Impl::PreparePattern() {
 void Aligner::Impl::PrepareData(const WeightedTree& tree,
                                 const std::string& source) {
   data = &tree;
+  if (tree.NumVertices() > options.max_tree_vertices) {
+    throw std::invalid_argument(
+        source + ": " + std::to_string(tree.NumVertices()) +
+        " vertices, more than the " + std::to_string(options.max_tree_vertices) +
+        " a tree may have (max_tree_vertices; --max-tree-vertices raises it)");
+  }
   BuildCsr(tree, source, &dcsr, &id_index);
   if (DataIsRooted(options.mode)) {
     if (!tree.Root()) {
@@ -784,13 +803,23 @@ void Aligner::Impl::PrepareData(const WeightedTree& tree,
                                std::make_pair(*tree.Root(), -1));
     BuildRootedViews(dcsr, it->second, &dviews);
   } else {
+    // The unrooted views hold sum deg(c) (deg(c) - 1) child links (n^2 for
+    // a star): count them before building them.
+    double links = static_cast<double>(dcsr.neighbor.size());
+    for (int c = 0; c < dcsr.n; ++c) {
+      const double degree = dcsr.offset[c + 1] - dcsr.offset[c];
+      links += degree * (degree - 1);
+    }
+    CheckWork(source, links * (static_cast<double>(NumSets()) +
+                               static_cast<double>(split_sub.size()) + num_chains));
     BuildUnrootedViews(dcsr, &dviews);
   }
   ComputeLeaves(&dviews);
-  // Chain ends of every non-root view: the view itself and the ends of its
-  // children's chains, extended by the view's up edge.
   const int num_views = dviews.NumViews();
   const bool squared = options.cost == CostFunction::kSquared;
+  CheckWork(source, DataWork());
+  // Chain ends of every non-root view: the view itself and the ends of its
+  // children's chains, extended by the view's up edge.
   dend_begin.assign(num_views, 0);
   dend_view.clear();
   dend_length.clear();
@@ -840,6 +869,66 @@ void Aligner::Impl::PrepareData(const WeightedTree& tree,
     }
     dend_count[v] = static_cast<int>(dend_view.size()) - start;
   }
+}
+
+double Aligner::Impl::DataWork() const {
+  // Per non-root view: its number of chain ends (itself and its children's
+  // ends, extended) and, for the squared cost, their middle edges in total.
+  // Doubles: a chain of n vertices has about n^2 ends and n^3 middle edges.
+  const int num_views = dviews.NumViews();
+  std::vector<double> ends(num_views, 0.0);
+  std::vector<double> mids(num_views, 0.0);
+  double total_ends = 0;
+  double total_mids = 0;
+  double total_children = 0;
+  for (int v : dviews.order) {
+    const int begin = dviews.child_begin[v];
+    const int end = dviews.child_begin[v + 1];
+    total_children += end - begin;
+    if (dviews.IsRoot(v)) continue;
+    double e = 1;
+    double m = 0;
+    for (int k = begin; k < end; ++k) {
+      const int c = dviews.children[k];
+      e += ends[c];
+      m += mids[c] + ends[c] - 1;  // every end but c itself gains (v, c)
+    }
+    ends[v] = e;
+    mids[v] = m;
+    total_ends += e;
+    total_mids += m;
+  }
+  const double pattern_ends = static_cast<double>(pends.size());
+  double pattern_mid_count = 0;
+  for (const PatternEnd& pe : pends) pattern_mid_count += pe.mids_count;
+  // Weights, in steps of the table loops (about 1.3e9 a second), measured
+  // with the body model on chains and stars of 500 to 5,000 vertices: a data
+  // chain end costs about 150 to build, an end pair 3, a middle edge (kept,
+  // copied, then scanned per pattern end with the squared cost) 13.
+  double work = 150 * total_ends + 3 * pattern_ends * total_ends;
+  if (options.cost == CostFunction::kSquared) {
+    work += 13 * (total_mids + pattern_ends * total_mids +
+                  pattern_mid_count * total_ends);
+  }
+  // ChildCost, Convolve and the shape minima at each child.
+  double shapes = 0;
+  for (const auto& list : shapes_nonroot) shapes += static_cast<double>(list.size());
+  work += total_children * (static_cast<double>(NumSets()) +
+                            static_cast<double>(split_sub.size()) + num_chains) +
+          static_cast<double>(num_views) * (shapes + num_chains);
+  return work;
+}
+
+void Aligner::Impl::CheckWork(const std::string& source, double work) const {
+  if (work <= options.max_alignment_work) return;
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.2g steps, more than the %.2g allowed",
+                work, options.max_alignment_work);
+  throw std::invalid_argument(
+      source + ": aligning the pattern (" + std::to_string(pattern.NumVertices()) +
+      " vertices) into this tree (" + std::to_string(data->NumVertices()) +
+      " vertices) would take about " + text +
+      " (max_alignment_work; --max-alignment-work raises it)");
 }
 
 int Aligner::Impl::IndexOfData(int id) const {
@@ -1312,6 +1401,12 @@ Aligner::Aligner(const WeightedTree& pattern, const AlignmentOptions& options)
     : impl_(std::make_unique<Impl>()) {
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument("alignment options: " + why);
+  if (pattern.NumVertices() > options.max_tree_vertices) {
+    throw std::invalid_argument(
+        "pattern: " + std::to_string(pattern.NumVertices()) +
+        " vertices, more than the " + std::to_string(options.max_tree_vertices) +
+        " a tree may have (max_tree_vertices; --max-tree-vertices raises it)");
+  }
   impl_->options = options;
   impl_->pattern = pattern;
   impl_->PreparePattern();

@@ -5,14 +5,16 @@
 
 #include <algorithm>
 #include <array>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -257,6 +259,12 @@ class DepthLimitedBuilder : public nlohmann::json_sax<Json> {
   bool error_is_overflow_ = false;
 };
 
+std::string MiB(size_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.3g MiB", static_cast<double>(bytes) / (1 << 20));
+  return text;
+}
+
 std::string Dump(const OrderedJson& document, int indent) {
   return document.dump(indent < 0 ? -1 : indent, ' ', false,
                        OrderedJson::error_handler_t::replace);
@@ -300,7 +308,8 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source,
   return builder.TakeDocument();
 }
 
-WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
+WeightedTree ParseTreeJson(const std::string& text, const std::string& source,
+                           int max_vertices) {
   const Reader reader(source);
   const Json document = reader.Parse(text);
   reader.CheckSchemaVersion(document);
@@ -308,6 +317,12 @@ WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
 
   const Json& vertices =
       reader.Array(reader.Member(document, "vertices", ""), "\"vertices\"");
+  if (vertices.size() > static_cast<size_t>(std::max(max_vertices, 0))) {
+    reader.Fail(std::to_string(vertices.size()) + " vertices, more than the " +
+                std::to_string(max_vertices) +
+                " a tree may have (max_tree_vertices; --max-tree-vertices "
+                "raises it)");
+  }
   for (size_t i = 0; i < vertices.size(); ++i) {
     const std::string path = Index("vertices", i);
     const Json& vertex = reader.Object(vertices[i], path);
@@ -352,8 +367,18 @@ WeightedTree ParseTreeJson(const std::string& text, const std::string& source) {
   return tree;
 }
 
-WeightedTree ReadTreeJson(const std::string& path) {
-  return ParseTreeJson(ReadTextFile(path), path);
+size_t TreeFileMaxBytes(int max_vertices) {
+  if (max_vertices == std::numeric_limits<int>::max()) return kMaxTextFileBytes;
+  return std::max<size_t>(size_t{1} << 20,
+                          size_t{2048} * static_cast<size_t>(std::max(max_vertices, 0)));
+}
+
+WeightedTree ReadTreeJson(const std::string& path, int max_vertices) {
+  const std::string text = ReadTextFile(
+      path, TreeFileMaxBytes(max_vertices),
+      "a tree of at most " + std::to_string(max_vertices) +
+          " vertices; --max-tree-vertices raises it");
+  return ParseTreeJson(text, path, max_vertices);
 }
 
 std::string TreeToJson(const WeightedTree& tree, int indent) {
@@ -477,21 +502,62 @@ Alignment ParseAlignmentJson(const std::string& text,
   return alignment;
 }
 
-std::string ReadTextFile(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw std::invalid_argument(path + ": cannot open: it is a directory");
+std::string ReadTextFile(const std::string& path, size_t max_bytes,
+                         const std::string& limit_hint) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; the file type is
+  // judged on the open descriptor, so nothing can swap it in between.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int error = errno;
+    struct stat info {};
+    if (error == EISDIR ||
+        (::stat(path.c_str(), &info) == 0 && S_ISDIR(info.st_mode))) {
+      throw std::invalid_argument(path + ": not a regular file (a directory)");
+    }
+    throw std::invalid_argument(path + ": cannot open: " + std::strerror(error));
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::invalid_argument(path +
-                                ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) {
+    throw std::invalid_argument(path + ": cannot read: " + std::strerror(errno));
   }
-  std::string text((std::istreambuf_iterator<char>(in)),
-                   std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    throw std::invalid_argument(path +
-                                ": cannot read: " + std::strerror(errno));
+  if (!S_ISREG(info.st_mode)) {
+    const char* kind = S_ISDIR(info.st_mode)    ? "a directory"
+                       : S_ISFIFO(info.st_mode) ? "a FIFO"
+                       : S_ISCHR(info.st_mode)  ? "a character device"
+                       : S_ISBLK(info.st_mode)  ? "a block device"
+                       : S_ISSOCK(info.st_mode) ? "a socket"
+                                                : "not a file";
+    throw std::invalid_argument(path + ": not a regular file (" + kind + ")");
+  }
+  auto too_large = [&](const std::string& size) {
+    return std::invalid_argument(
+        path + ": " + size + " bytes, more than the " +
+        std::to_string(max_bytes) + " (" + MiB(max_bytes) +
+        ") this file may have" +
+        (limit_hint.empty() ? std::string() : " (" + limit_hint + ")"));
+  };
+  if (static_cast<uint64_t>(info.st_size) > max_bytes) {
+    throw too_large(std::to_string(info.st_size));
+  }
+  std::string text;
+  text.reserve(static_cast<size_t>(info.st_size));
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof(buffer));
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw std::invalid_argument(path + ": cannot read: " + std::strerror(errno));
+    }
+    if (got == 0) break;
+    // A file that grows while read (or lies about its size) stops here.
+    if (text.size() + static_cast<size_t>(got) > max_bytes) {
+      throw too_large("more than " + std::to_string(max_bytes));
+    }
+    text.append(buffer, static_cast<size_t>(got));
   }
   return text;
 }

@@ -2,12 +2,15 @@
 #include "poseinit/core/json_io.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -149,6 +152,163 @@ class TempFile {
  private:
   std::string path_;
 };
+
+// --- ParseJsonText: depth limit, positions, key paths ----------------------
+
+std::string Nested(int depth, const std::string& open, const std::string& inner,
+                   const std::string& close) {
+  std::string text;
+  for (int i = 0; i < depth; ++i) text += open;
+  text += inner;
+  for (int i = 0; i < depth; ++i) text += close;
+  return text;
+}
+
+::testing::AssertionResult JsonRejected(const std::string& text,
+                                        const std::vector<std::string>& parts) {
+  auto result = ThrowsWith([&] { ParseJsonText(text, "doc.json"); }, "doc.json", parts);
+  if (!result) return result;
+  try {
+    ParseJsonText(text, "doc.json");
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.find("json.exception") != std::string::npos ||
+        what.find('\n') != std::string::npos) {
+      return ::testing::AssertionFailure() << "message carries a tag or a newline: " << what;
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(ParseJsonTextTest, AcceptsNestingUpToTheLimit) {
+  // 64 arrays, then 63 objects around an array: both exactly kMaxJsonDepth.
+  EXPECT_EQ(kMaxJsonDepth, 64);
+  nlohmann::json arrays = ParseJsonText(Nested(64, "[", "", "]"), "a.json");
+  int depth = 0;
+  const nlohmann::json* value = &arrays;
+  while (value->is_array()) {
+    ++depth;
+    if (value->empty()) break;
+    value = &(*value)[0];
+  }
+  EXPECT_EQ(depth, 64);
+  const nlohmann::json objects =
+      ParseJsonText(Nested(63, "{\"a\": ", "[1]", "}"), "o.json");
+  EXPECT_TRUE(objects.is_object());
+  // A smaller limit is honoured too.
+  EXPECT_NO_THROW(ParseJsonText("[[1]]", "x", 2));
+  EXPECT_TRUE(ThrowsWith([] { ParseJsonText("[[[1]]]", "x", 2); }, "x",
+                         {"nested deeper than 2 levels"}));
+}
+
+TEST(ParseJsonTextTest, RefusesNestingPastTheLimit) {
+  EXPECT_TRUE(JsonRejected(Nested(65, "[", "", "]"),
+                           {"JSON nested deeper than 64 levels", "line 1, column 65"}));
+  EXPECT_TRUE(JsonRejected(Nested(65, "{\"a\":", "1", "}"),
+                           {"JSON nested deeper than 64 levels"}));
+  // A document a few hundred thousand levels deep: refused at level 65, no
+  // crash (the test itself would overflow its stack otherwise).
+  EXPECT_TRUE(JsonRejected(Nested(300000, "[", "", "]"), {"nested deeper than 64"}));
+  EXPECT_TRUE(JsonRejected(Nested(300000, "{\"a\":", "1", "}"), {"nested deeper than 64"}));
+  // Unbalanced too: only opening brackets.
+  EXPECT_TRUE(JsonRejected(std::string(300000, '['), {"nested deeper than 64"}));
+  // Brackets inside strings do not count.
+  EXPECT_NO_THROW(ParseJsonText("[\"" + std::string(1000, '[') + "\"]", "s.json"));
+}
+
+TEST(ParseJsonTextTest, OverflowingNumbersNameTheKeyPath) {
+  EXPECT_TRUE(JsonRejected(R"({"a": [1, 2, {"b": 1e400}]})",
+                           {"a[2].b: 1e400 is not a finite number", "line 1, column 20"}));
+  EXPECT_TRUE(JsonRejected("{\n  \"pose\": {\"knee\": -1e400}\n}",
+                           {"pose.knee: -1e400 is not a finite number", "line 2"}));
+  EXPECT_TRUE(JsonRejected("[0, 1E+999]", {"[1]: 1E+999 is not a finite number"}));
+  // A large integer that fits a double is a number, not an error.
+  EXPECT_DOUBLE_EQ(ParseJsonText("[123456789012345678901234567890]", "x")[0].get<double>(),
+                   1.2345678901234568e29);
+}
+
+TEST(ParseJsonTextTest, MalformedTextGivesPositionWithoutTags) {
+  EXPECT_TRUE(JsonRejected("", {"malformed JSON: the text is empty"}));
+  EXPECT_TRUE(JsonRejected(" \n\t", {"malformed JSON: the text is empty"}));
+  EXPECT_TRUE(JsonRejected("{\"a\":\n 1,}", {"malformed JSON at line 2, column", "object key"}));
+  EXPECT_TRUE(JsonRejected("[1, 2", {"malformed JSON at line 1", "end of input"}));
+  EXPECT_TRUE(JsonRejected("{\"a\": tru}", {"malformed JSON", "invalid literal"}));
+  // Binary garbage: one printable line.
+  std::string garbage = "\x89PNG\r\n\x1a\n";
+  garbage += std::string(1, '\0') + "\xff\xfe";
+  EXPECT_TRUE(JsonRejected(garbage, {"malformed JSON at line 1, column 1"}));
+  EXPECT_TRUE(JsonRejected("[\"\xff\"]", {"malformed JSON", "UTF-8"}));
+}
+
+TEST(ParseJsonTextTest, DuplicateKeysKeepTheLastAsNlohmannDoes) {
+  const nlohmann::json doc = ParseJsonText(R"({"a": 1, "a": [2]})", "d.json");
+  EXPECT_EQ(doc.size(), 1u);
+  EXPECT_EQ(doc["a"], nlohmann::json::array({2}));
+}
+
+// --- ReadTextFile: only regular files, bounded ------------------------------
+
+TEST(ReadTextFileTest, RefusesWhatIsNotARegularFile) {
+  const std::string dir = ::testing::TempDir() + "/poseinit_read_dir_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  EXPECT_TRUE(ThrowsWith([&] { ReadTextFile(dir); }, dir, {"not a regular file (a directory)"}));
+  std::filesystem::remove_all(dir);
+  // A FIFO with no writer: refused at once, never waited on.
+  const std::string fifo = ::testing::TempDir() + "/poseinit_read_fifo_" + std::to_string(::getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_TRUE(ThrowsWith([&] { ReadTextFile(fifo); }, fifo, {"not a regular file (a FIFO)"}));
+  EXPECT_TRUE(ThrowsWith([&] { ReadTreeJson(fifo); }, fifo, {"not a regular file (a FIFO)"}));
+  std::remove(fifo.c_str());
+  EXPECT_TRUE(ThrowsWith([] { ReadTextFile("/dev/zero"); }, "/dev/zero",
+                         {"not a regular file (a character device)"}));
+  const std::string missing = ::testing::TempDir() + "/poseinit_no_such_file.json";
+  EXPECT_TRUE(ThrowsWith([&] { ReadTextFile(missing); }, missing, {"cannot open"}));
+}
+
+TEST(ReadTextFileTest, RefusesFilesPastTheLimit) {
+  const TempFile file("big.txt", std::string(5000, 'x'));
+  EXPECT_EQ(ReadTextFile(file.Path(), 5000).size(), 5000u);
+  EXPECT_TRUE(ThrowsWith([&] { ReadTextFile(file.Path(), 4999, "an option raises it"); },
+                         file.Path(), {"5000 bytes, more than the 4999", "an option raises it"}));
+}
+
+TEST(ReadTreeJsonTest, RefusesTreesPastMaxVertices) {
+  // A chain of 6 vertices, written by hand.
+  std::string text = "{\"vertices\": [";
+  for (int i = 0; i < 6; ++i) text += (i ? ", " : "") + std::string("{\"id\": ") + std::to_string(i) + "}";
+  text += "], \"edges\": [";
+  for (int i = 0; i < 5; ++i) {
+    text += (i ? ", " : "") + std::string("{\"u\": ") + std::to_string(i) +
+            ", \"v\": " + std::to_string(i + 1) + ", \"weight\": 1}";
+  }
+  text += "]}";
+  EXPECT_EQ(ParseTreeJson(text, "chain.json", 6).NumVertices(), 6);
+  EXPECT_TRUE(ThrowsWith([&] { ParseTreeJson(text, "chain.json", 5); }, "chain.json",
+                         {"6 vertices, more than the 5", "--max-tree-vertices"}));
+  const TempFile file("chain6.json", text);
+  EXPECT_EQ(ReadTreeJson(file.Path(), 6).NumVertices(), 6);
+  EXPECT_TRUE(ThrowsWith([&] { ReadTreeJson(file.Path(), 5); }, file.Path(),
+                         {"6 vertices, more than the 5"}));
+  // The default is the aligner's 5,000; the byte limit follows it.
+  EXPECT_EQ(TreeFileMaxBytes(5000), 5000u * 2048u);
+  EXPECT_EQ(TreeFileMaxBytes(10), size_t{1} << 20);
+  EXPECT_EQ(TreeFileMaxBytes(std::numeric_limits<int>::max()), kMaxTextFileBytes);
+  const TempFile padded("padded.json", text + std::string((1 << 20) + 1 - text.size(), ' '));
+  EXPECT_TRUE(ThrowsWith([&] { ReadTreeJson(padded.Path(), 10); }, padded.Path(),
+                         {"1048577 bytes, more than the 1048576", "--max-tree-vertices"}));
+}
+
+TEST(JsonIoTest, DeepValuesInTreesAreRefusedBeforeAnyMessageDumpsThem) {
+  // A deep value where a number is expected: the old reader crashed
+  // printing it; now the parse refuses it.
+  EXPECT_TRUE(TreeRejected("{\"vertices\": [{\"id\": " + Nested(100000, "[", "", "]") +
+                               "}], \"edges\": []}",
+                           {"nested deeper than 64 levels"}));
+  // Within the limit, the message shows a short excerpt.
+  EXPECT_TRUE(TreeRejected("{\"vertices\": [{\"id\": " + Nested(60, "[", "", "]") +
+                               "}], \"edges\": []}",
+                           {"vertices[0].id is not an integer: [[[[", "..."}));
+}
 
 // --- Trees -----------------------------------------------------------------
 

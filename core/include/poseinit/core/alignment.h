@@ -107,6 +107,20 @@ struct AlignmentOptions {
   /// patterns beyond it are refused rather than run for hours. The 7-vertex
   /// body model needs a few hundred.
   int max_pattern_states = 1 << 20;
+  /// Largest tree (pattern or data) aligned, in vertices; a larger one is
+  /// refused before any work, naming the tree, its count and this limit.
+  /// Skeleton data trees have tens of vertices, the body model 7.
+  int max_tree_vertices = kDefaultMaxTreeVertices;
+  /// Upper bound on the data-side work of one alignment, in elementary steps
+  /// (pattern chain ends x data chain ends, plus middle edges with the
+  /// squared cost, plus the table work), counted in O(#data views) before
+  /// the tables are built; beyond it the data tree is refused, naming it.
+  /// About 1.3e9 steps run in a second; the body model into a 1,000-vertex
+  /// unrooted star takes 3.4e8 steps, into a skeleton's tree far fewer.
+  double max_alignment_work = kDefaultMaxAlignmentWork;
+
+  static constexpr int kDefaultMaxTreeVertices = 5000;
+  static constexpr double kDefaultMaxAlignmentWork = 1.5e9;
 
   bool Check(std::string* why = nullptr) const;
 };

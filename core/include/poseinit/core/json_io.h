@@ -1,6 +1,8 @@
 // Copyright poseinit authors. Trees and alignment certificates as JSON.
 #pragma once
 
+#include <cstddef>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -38,9 +40,24 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source,
 /// nlohmann's line and column), missing or mistyped fields (named by path,
 /// e.g. "edges[2] (0, 5) weight is not a number"), or a graph that is not a
 /// tree.
-WeightedTree ParseTreeJson(const std::string& text, const std::string& source);
-/// Reads and parses a file; a missing or unreadable file throws too.
-WeightedTree ReadTreeJson(const std::string& path);
+/// A document with more than `max_vertices` entries in "vertices" is
+/// refused right after parsing ("<source>: N vertices, more than the M a
+/// tree may have (max_tree_vertices; --max-tree-vertices raises it)"),
+/// before the tree is built and validated.
+WeightedTree ParseTreeJson(const std::string& text, const std::string& source,
+                           int max_vertices = std::numeric_limits<int>::max());
+/// Reads (ReadTextFile: a regular file) and parses a tree file of at most
+/// `max_vertices` vertices (default 5,000, AlignmentOptions'
+/// max_tree_vertices); a file longer than TreeFileMaxBytes(max_vertices)
+/// is refused before it is parsed. A missing or unreadable file throws too.
+WeightedTree ReadTreeJson(
+    const std::string& path,
+    int max_vertices = AlignmentOptions::kDefaultMaxTreeVertices);
+/// The longest tree file ReadTreeJson reads for trees of at most
+/// `max_vertices` vertices: 2 KiB a vertex, at least 1 MiB (10 MiB for the
+/// default 5,000), at most 64 MiB when max_vertices is unbounded (INT_MAX).
+/// Bounds the parse to about 1.5 s and 400 MB whatever the file holds.
+size_t TreeFileMaxBytes(int max_vertices);
 /// Serialises a tree (indent < 0: one line).
 std::string TreeToJson(const WeightedTree& tree, int indent = 2);
 
@@ -52,8 +69,18 @@ std::string AlignmentToJson(const Alignment& alignment, int indent = 2);
 /// here; CheckAlignment judges the content against the two trees.
 Alignment ParseAlignmentJson(const std::string& text, const std::string& source);
 
-/// Whole file as a string; throws std::invalid_argument("<path>: cannot
-/// open ...") when it cannot be read.
-std::string ReadTextFile(const std::string& path);
+/// Largest text file ReadTextFile reads by default (64 MiB).
+constexpr size_t kMaxTextFileBytes = size_t{64} << 20;
+
+/// Whole file as a string. Throws std::invalid_argument naming `path`:
+/// "not a regular file (a directory | a FIFO | a character device ...)"
+/// (so /dev/zero or a FIFO never hangs), "cannot open: <reason>", or
+/// "N bytes, more than the <max_bytes> (64 MiB) a text file poseinit reads
+/// may have".
+/// `limit_hint`, when given, is appended to the too-large message in
+/// parentheses (e.g. the option that raises the limit).
+std::string ReadTextFile(const std::string& path,
+                         size_t max_bytes = kMaxTextFileBytes,
+                         const std::string& limit_hint = "");
 
 }  // namespace poseinit
