@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "poseinit/core/body_model.h"
+#include "poseinit/core/file_write.h"
 #include "poseinit/core/json_io.h"
 
 namespace poseinit {
@@ -74,15 +75,7 @@ Eigen::Vector3d ParseVector3(const std::string& option, const std::string& text)
 }
 
 void WriteText(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text;
-    std::cout.flush();
-    return;
-  }
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::invalid_argument(path + ": cannot write the file");
+  WriteFileBytes(path, text);
 }
 
 }  // namespace poseinit

@@ -38,8 +38,8 @@ void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull);
 /// label-mesh, evaluate).
 void AddLabelHullOptions(CLI::App* app, HullOptions* hull);
 
-/// Writes `text` to `path` ("-" for stdout); throws naming the path when
-/// the file cannot be written.
+/// Writes `text` to `path` ("-" for stdout), every write checked; throws
+/// "PATH: cannot write: <reason>" (WriteFileBytes) when it fails.
 void WriteText(const std::string& path, const std::string& text);
 
 }  // namespace poseinit

@@ -3,11 +3,13 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "commands.h"
+#include "poseinit/core/file_write.h"
 
 namespace {
 
@@ -77,7 +79,14 @@ int main(int argc, char** argv) {
     args.push_back(program.data());
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
     try {
-      return command.run(static_cast<int>(args.size()), args.data());
+      const int code = command.run(static_cast<int>(args.size()), args.data());
+      // What was printed must have reached stdout (a full disk, a closed
+      // pipe): one error line and exit 1 otherwise.
+      poseinit::FlushStdout();
+      return code;
+    } catch (const std::bad_alloc&) {
+      std::cerr << "poseinit " << name << ": error: out of memory\n";
+      return 1;
     } catch (const std::exception& error) {
       std::cerr << "poseinit " << name << ": error: " << error.what() << "\n";
       return 1;

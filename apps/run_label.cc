@@ -1,7 +1,17 @@
 // Copyright poseinit authors. poseinit label, label-mesh and inspect.
 #include <CLI/CLI.hpp>
+#include <fcntl.h>
 #include <fnmatch.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <new>
 
 #include <algorithm>
 #include <atomic>
@@ -10,6 +20,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -20,6 +31,7 @@
 
 #include "app_util.h"
 #include "commands.h"
+#include "poseinit/core/file_write.h"
 #include "poseinit/core/json_io.h"
 #include "poseinit/pipeline/label.h"
 #include "poseinit/pipeline/labels_io.h"
@@ -70,6 +82,10 @@ void AddCommonOptions(CLI::App* app, CommonOptions* o) {
   app->add_option("--hull-max-vertices", o->label.hull.max_vertices,
                   "most vertices of the hull mesh given to the skeleton")
       ->capture_default_str();
+  app->add_option("--max-voxels", o->label.hull.max_voxels,
+                  "most voxels of the hull's grid; a larger one is refused")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1000}, int64_t{2147483647}));
   app->add_flag("--no-cleanup", o->no_cleanup,
                 "keep every skeleton spur and junction (no pruning, no merging)");
   app->add_flag("--no-up-prior", o->no_up_prior,
@@ -171,17 +187,115 @@ std::vector<std::string> FindFrames(const std::string& dir, const std::string& g
   return frames;
 }
 
+// How one frame's worker process ended.
+struct FrameOutcome {
+  std::string status;  // "ok", "poor fit", "failed" or "crashed"
+  std::string error;   // the frame's error line (failed, crashed)
+  int signal = 0;      // the signal that ended it (crashed)
+};
+
+// The child's last error line (its stderr without warnings and without
+// "poseinit label: error: ").
+std::string LastErrorLine(const std::string& err) {
+  std::istringstream lines(err);
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line.rfind("warning:", 0) == 0) continue;
+    last = line;
+  }
+  const std::string prefix = "poseinit label: error: ";
+  if (last.rfind(prefix, 0) == 0) last = last.substr(prefix.size());
+  return last;
+}
+
+// Runs `args` (argv[0] aside) as a child of /proc/self/exe, stdout to
+// /dev/null, stderr captured; waits for it.
+FrameOutcome RunFrameProcess(const std::vector<std::string>& args, const std::string& frame) {
+  int pipe_fds[2];
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
+    return {"failed", frame + ": cannot start its process: " + std::strerror(errno), 0};
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 2);
+  std::vector<char*> argv;
+  for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int spawned =
+      posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(pipe_fds[1]);
+  if (spawned != 0) {
+    ::close(pipe_fds[0]);
+    return {"failed", frame + ": cannot start its process: " + std::strerror(spawned), 0};
+  }
+  std::string err;
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof(buffer));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    err.append(buffer, static_cast<size_t>(n));
+    if (err.size() > (1 << 16)) err.erase(0, err.size() - (1 << 15));  // the end matters
+  }
+  ::close(pipe_fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    const char* name = ::strsignal(sig);
+    std::string error = frame + ": crashed (signal " + std::to_string(sig) +
+                        (name != nullptr ? std::string(", ") + name : std::string()) + ")";
+    if (sig == SIGKILL) error += "; killed, perhaps for memory (see --frame-memory-limit)";
+    return {"crashed", error, sig};
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) return {"ok", "", 0};
+  std::string error = LastErrorLine(err);
+  if (error.empty()) error = frame + ": exited with code " + std::to_string(code);
+  return {"failed", error, 0};
+}
+
+// Writes `text` to `path` under a temporary name in its folder, renamed
+// into place: a reader sees the old file or the new one.
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  const std::string temporary = TemporaryPathFor(path);
+  try {
+    WriteText(temporary, text);
+  } catch (const std::invalid_argument&) {
+    ::unlink(temporary.c_str());
+    WriteText(path, text);  // the same error, naming `path`
+    return;
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    const int why = errno;
+    ::unlink(temporary.c_str());
+    throw std::invalid_argument(path + ": cannot put in place: " + std::strerror(why));
+  }
+}
+
+int DefaultFrameMemoryLimit(int num_workers);
+
+// Sequence mode: every frame in a worker process of its own (this program
+// again, with the same arguments and --frame NAME), at most `threads` at
+// once, so that a frame that crashes, aborts or runs out of memory is that
+// frame's failure and the others are written.
 int RunSequence(const std::string& dir, const std::string& glob, const std::string& out_dir,
-                LabelOptions options, bool overlays, int threads) {
+                int threads, int memory_limit_mib, const std::vector<std::string>& arguments) {
+  const OutputFolderLock lock(out_dir);
+  RemoveAbandonedTemporaries(out_dir);
   const std::vector<std::string> frames = FindFrames(dir, glob);
   const int num_workers = std::max(
       1, std::min<int>(static_cast<int>(frames.size()),
                        threads > 0 ? threads
                                    : static_cast<int>(std::thread::hardware_concurrency())));
-  options.num_threads = 1;  // parallel over frames, not inside them
-  std::vector<std::string> errors(frames.size());
-  std::vector<double> total_ms(frames.size(), 0.0);
-  std::vector<char> poor_fit(frames.size(), 0);  // char, not bool: written by several threads
+  if (memory_limit_mib < 0) memory_limit_mib = DefaultFrameMemoryLimit(num_workers);
+  std::vector<FrameOutcome> outcomes(frames.size());
   std::atomic<int> next{0};
   std::atomic<int> done{0};
   std::atomic<int> failed{0};
@@ -202,15 +316,35 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
   for (int w = 0; w < num_workers; ++w) {
     workers.emplace_back([&]() {
       for (int i = next++; i < static_cast<int>(frames.size()); i = next++) {
-        try {
-          const LabelResult result =
-              LabelSilhouetteFolder(dir + "/" + frames[i], out_dir + "/" + frames[i], options, overlays);
-          for (const auto& [stage, ms] : result.timings_ms) total_ms[i] += ms;
-          poor_fit[i] = result.confidence.poor_fit;
-        } catch (const std::exception& error) {
-          errors[i] = error.what();
-          ++failed;
+        std::vector<std::string> args = {"poseinit", "label"};
+        args.insert(args.end(), arguments.begin(), arguments.end());
+        args.push_back("--frame-memory-limit");  // the last one counts
+        args.push_back(std::to_string(memory_limit_mib));
+        args.push_back("--frame");
+        args.push_back(frames[i]);
+        FrameOutcome outcome = RunFrameProcess(args, frames[i]);
+        const std::string frame_dir = out_dir + "/" + frames[i];
+        if (outcome.status == "crashed") {
+          // What the dead worker left: its temporaries, its lock file, and
+          // the folder when it was new (the last result stays otherwise).
+          RemoveAbandonedTemporaries(frame_dir);
+          try {
+            const OutputFolderLock relock(frame_dir);
+          } catch (const std::exception&) {
+          }
+          ::rmdir(frame_dir.c_str());  // only when empty
         }
+        if (outcome.status == "ok") {
+          try {
+            const nlohmann::json labels =
+                ParseJsonText(ReadTextFile(frame_dir + "/labels.json"), frame_dir + "/labels.json");
+            if (labels.at("confidence").at("poor_fit").get<bool>()) outcome.status = "poor fit";
+          } catch (const std::exception& error) {
+            outcome = {"failed", frame_dir + "/labels.json: not written (" + error.what() + ")", 0};
+          }
+        }
+        if (outcome.status == "failed" || outcome.status == "crashed") ++failed;
+        outcomes[i] = outcome;
         ++done;
         progress();
       }
@@ -221,42 +355,114 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (tty) std::cerr << "\n";
 
+  // The same input gives the same summary.json: no timings, no worker
+  // count (both on stdout).
+  int crashed = 0, poor = 0;
+  for (const FrameOutcome& outcome : outcomes) {
+    crashed += outcome.status == "crashed";
+    poor += outcome.status == "poor fit";
+  }
   nlohmann::ordered_json summary;
+  summary["schema_version"] = 1;
   summary["frames"] = frames.size();
   summary["labelled"] = frames.size() - failed;
   summary["failed"] = failed.load();
-  summary["wall_s"] = wall_s;
-  summary["workers"] = num_workers;
+  summary["crashed"] = crashed;
+  summary["poor_fits"] = poor;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (size_t i = 0; i < frames.size(); ++i) {
-    nlohmann::ordered_json frame = {{"frame", frames[i]}, {"ok", errors[i].empty()}};
-    if (errors[i].empty()) {
+    const FrameOutcome& outcome = outcomes[i];
+    const bool ok = outcome.status == "ok" || outcome.status == "poor fit";
+    nlohmann::ordered_json frame = {{"frame", frames[i]}, {"status", outcome.status}, {"ok", ok}};
+    if (ok) {
       frame["labels"] = out_dir + "/" + frames[i] + "/labels.json";
-      frame["total_ms"] = total_ms[i];
-      frame["poor_fit"] = static_cast<bool>(poor_fit[i]);
+      frame["poor_fit"] = outcome.status == "poor fit";
     } else {
-      frame["error"] = errors[i];
+      frame["error"] = outcome.error;
+      if (outcome.signal != 0) frame["signal"] = outcome.signal;
     }
     list.push_back(frame);
   }
   summary["results"] = list;
-  std::error_code error;
-  fs::create_directories(out_dir, error);
-  WriteText(out_dir + "/summary.json", summary.dump(2) + "\n");
+  WriteTextAtomically(out_dir + "/summary.json", summary.dump(2) + "\n");
 
   std::cout << frames.size() << " frames: " << frames.size() - failed << " labelled, " << failed
-            << " failed, in " << std::fixed << std::setprecision(1) << wall_s << " s on "
+            << " failed";
+  if (crashed > 0) std::cout << " (" << crashed << " crashed)";
+  std::cout << ", in " << std::fixed << std::setprecision(1) << wall_s << " s on "
             << num_workers << " workers\n";
-  for (size_t i = 0; i < frames.size(); ++i) {
-    if (!errors[i].empty()) std::cout << "  failed: " << errors[i] << "\n";
+  for (const FrameOutcome& outcome : outcomes) {
+    if (!outcome.error.empty()) std::cout << "  failed: " << outcome.error << "\n";
   }
-  const long poor = std::count(poor_fit.begin(), poor_fit.end(), 1);
   if (poor > 0) {
     std::cerr << "warning: " << poor << " frame(s) with a poor fit (their labels are "
               << "unreliable; \"poor_fit\" in summary.json)\n";
   }
   std::cout << "wrote " << out_dir << "/summary.json\n";
   return failed > 0 ? 1 : 0;
+}
+
+// One frame of a sequence, in its worker process (RunSequence).
+int RunSequenceFrame(const std::string& dir, const std::string& frame,
+                     const std::string& out_dir, LabelOptions options, bool overlays,
+                     int memory_limit_mib) {
+  // The worker dies with its sequence (kill -9 of the sequence stops it).
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (memory_limit_mib > 0) {
+    struct rlimit limit;
+    limit.rlim_cur = limit.rlim_max = static_cast<rlim_t>(memory_limit_mib) << 20;
+    ::setrlimit(RLIMIT_AS, &limit);
+  }
+  const std::string frame_out = out_dir + "/" + frame;
+  const OutputFolderLock lock(frame_out);
+  options.num_threads = 1;  // parallel over frames, not inside them
+  try {
+    // Test only: POSEINIT_TEST_CRASH_FRAME=NAME[:segv|abort|oom] makes the
+    // worker of frame NAME crash (SIGSEGV), abort, or allocate until memory
+    // runs out (with --frame-memory-limit), right before labelling: how the
+    // tests check that a sequence survives its frames. No effect unless set
+    // to this frame's name.
+    if (const char* crash = std::getenv("POSEINIT_TEST_CRASH_FRAME")) {
+      const std::string spec = crash;
+      const size_t colon = spec.find(':');
+      const std::string name = spec.substr(0, colon);
+      const std::string how = colon == std::string::npos ? "segv" : spec.substr(colon + 1);
+      if (name == frame) {
+        if (how == "abort") std::abort();
+        if (how == "oom") {
+          std::vector<std::unique_ptr<char[]>> hog;
+          for (;;) hog.emplace_back(new char[64 << 20]);
+        }
+        std::signal(SIGSEGV, SIG_DFL);
+        std::raise(SIGSEGV);
+      }
+    }
+    const LabelResult result =
+        LabelSilhouetteFolder(dir + "/" + frame, frame_out, options, overlays);
+    WarnIfPoorFit(result);
+  } catch (const std::exception& error) {
+    // std::bad_alloc, or OpenCV's allocator's own (-4: Insufficient memory).
+    if (dynamic_cast<const std::bad_alloc*>(&error) == nullptr &&
+        std::strstr(error.what(), "Insufficient memory") == nullptr) {
+      throw;
+    }
+    throw std::invalid_argument(
+        frame + ": out of memory" +
+        (memory_limit_mib > 0
+             ? " (more than --frame-memory-limit " + std::to_string(memory_limit_mib) + " MiB)"
+             : std::string()));
+  }
+  return 0;
+}
+
+// --frame-memory-limit's default: the machine's memory shared by the
+// workers, at least 1 GiB each; 0 when it cannot be known.
+int DefaultFrameMemoryLimit(int num_workers) {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page_size = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_size <= 0) return 0;
+  const double mib = static_cast<double>(pages) * static_cast<double>(page_size) / (1 << 20);
+  return static_cast<int>(std::min(1e9, std::max(1024.0, mib / std::max(1, num_workers))));
 }
 
 }  // namespace
@@ -280,13 +486,41 @@ int RunLabel(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_option("--frames", frames,
                  "sequence mode: label every sub-folder whose name matches this glob "
-                 "('frame_*'), results in OUT/<frame>/ and OUT/summary.json");
+                 "('frame_*'), results in OUT/<frame>/ and OUT/summary.json; each frame "
+                 "in a process of its own, --threads at once");
+  int frame_memory_limit = -1;
+  app.add_option("--frame-memory-limit", frame_memory_limit,
+                 "sequence mode: the most memory (address space, MiB) one frame's process "
+                 "may take; a frame over it fails as out of memory (0: no limit; default: "
+                 "the machine's memory divided by the workers, at least 1024)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)
+      ->check(CLI::Range(0, 1 << 30));
+  std::string frame;
+  app.add_option("--frame", frame,
+                 "internal: one frame of a --frames sequence, run by its worker process")
+      ->group("");
+  bool confine = false;
+  app.add_flag("--confine", confine,
+               "refuse images whose path resolves (symbolic links followed) outside the "
+               "camera file's folder (for services reading uploaded sets)");
   AddCommonOptions(&app, &common);
   POSEINIT_PARSE(app, argc, argv);
   const LabelOptions options = Finish(&common);
-  if (!frames.empty()) {
-    return RunSequence(path, frames, out_dir, options, !common.no_overlays, common.threads);
+  if (confine && (frames.empty() || !frame.empty())) {
+    SilhouetteSetReadOptions confined;
+    confined.confine_to_folder = true;
+    SilhouetteSetImages(frame.empty() ? path : path + "/" + frame, confined);
   }
+  if (!frames.empty() && !frame.empty()) {
+    return RunSequenceFrame(path, frame, out_dir, options, !common.no_overlays,
+                            frame_memory_limit);
+  }
+  if (!frame.empty()) throw std::invalid_argument("--frame: only with --frames");
+  if (!frames.empty()) {
+    return RunSequence(path, frames, out_dir, common.threads, frame_memory_limit,
+                       std::vector<std::string>(argv + 1, argv + argc));
+  }
+  const OutputFolderLock lock(out_dir);
   const LabelResult result = LabelSilhouetteFolder(path, out_dir, options, !common.no_overlays);
   PrintResult(std::cout, result, out_dir);
   WarnIfPoorFit(result);
@@ -323,6 +557,7 @@ int RunLabelMesh(int argc, char** argv) {
   AddCommonOptions(&app, &common);
   POSEINIT_PARSE(app, argc, argv);
   const LabelOptions options = Finish(&common);
+  const OutputFolderLock lock(out_dir);
 
   const auto start = std::chrono::steady_clock::now();
   const TriangleMesh mesh = ReadMesh(mesh_path);

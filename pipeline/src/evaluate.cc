@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "poseinit/core/file_write.h"
 #include "poseinit/pipeline/labels_io.h"
 #include "poseinit/pipeline/overlay.h"
 #include "poseinit/pipeline/plot.h"
@@ -886,7 +887,7 @@ EvaluationReport RunEvaluation(const EvaluateOptions& options, const std::string
       std::vector<RgbImage> views;
       for (const OverlayView& view : kept.views) views.push_back(MaskToRgb(view.silhouette));
       if (!views.empty()) WritePng((dir / "contact_sheet.png").string(), ContactSheet(views));
-      std::ofstream((dir / "error.txt").string()) << frame.error << "\n";
+      WriteFileBytes((dir / "error.txt").string(), frame.error + "\n");
     }
   }
   return report;
@@ -1332,9 +1333,7 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
 }
 
 void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::invalid_argument(path + ": cannot be written");
+  WriteFileBytes(path, text);
 }
 
 // Success and side-correct rates against one field of the conditions
@@ -1405,13 +1404,17 @@ void PutText(cv::Mat& image, const std::string& text, cv::Point at, double scale
 }
 
 void WriteImage(const std::string& path, const cv::Mat& image) {
+  // Encoded in memory, then one checked write (cv::imwrite does not report
+  // a full disk).
+  std::vector<uchar> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(path, image);
+    ok = cv::imencode(".png", image, bytes);
   } catch (const cv::Exception&) {
     ok = false;
   }
-  if (!ok) throw std::invalid_argument(path + ": cannot be written");
+  if (!ok) throw std::invalid_argument(path + ": cannot encode the image");
+  WriteFileBytes(path, std::string(bytes.begin(), bytes.end()));
 }
 
 // Grouped bars: median ms of each stage (groups), one bar per condition.

@@ -2,9 +2,18 @@
 // overlays and the inspect summary.
 #include "poseinit/pipeline/labels_io.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -14,7 +23,10 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+#include <utility>
 
+#include "poseinit/core/file_write.h"
 #include "poseinit/core/json_io.h"
 #include "poseinit/pipeline/overlay.h"
 #include "poseinit/pipeline/skeleton_io.h"
@@ -64,15 +76,202 @@ Json OptionsJson(const LabelOptions& o) {
   return json;
 }
 
-std::ofstream OpenForWriting(const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw std::invalid_argument(path + ": cannot be written");
-  return out;
+}  // namespace
+
+std::string TemporaryPathFor(const std::string& path);
+
+namespace {
+
+// The files of one result, written under temporary names in their folder
+// (TemporaryPathFor) and renamed into place together by Commit; the
+// temporaries of a writer that did not commit are removed.
+class StagedFiles {
+ public:
+  explicit StagedFiles(std::string dir) : dir_(std::move(dir)) {}
+  ~StagedFiles() {
+    if (committed_) return;
+    for (const auto& [name, temporary] : files_) ::unlink(temporary.c_str());
+  }
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+
+  /// Writes NAME by `write(temporary path)`; an error names DIR/NAME, not
+  /// the temporary.
+  template <typename Write>
+  void Add(const std::string& name, Write write) {
+    const std::string temporary = TemporaryPath(dir_, name);
+    files_.emplace_back(name, temporary);
+    try {
+      write(temporary);
+    } catch (const std::invalid_argument& error) {
+      std::string message = error.what();
+      const std::string final_path = dir_ + "/" + name;
+      for (size_t at = message.find(temporary); at != std::string::npos;
+           at = message.find(temporary, at + final_path.size())) {
+        message.replace(at, temporary.size(), final_path);
+      }
+      throw std::invalid_argument(message);
+    }
+  }
+
+  /// The files added so far (name, temporary path).
+  const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
+
+  /// Puts the result in place: `last` (labels.json) is removed first, the
+  /// other files are renamed into place, the files of an earlier result
+  /// that this one does not write (IsResultFile) are removed, and `last`
+  /// is renamed into place at the very end. A folder holding `last` thus
+  /// always holds the complete result `last` describes.
+  void Commit(const std::string& last) {
+    const std::string last_path = dir_ + "/" + last;
+    if (::unlink(last_path.c_str()) != 0 && errno != ENOENT) {
+      throw std::invalid_argument(last_path + ": cannot replace: " + std::strerror(errno));
+    }
+    std::set<std::string> names;
+    const std::string* last_temporary = nullptr;
+    for (const auto& [name, temporary] : files_) {
+      names.insert(name);
+      if (name == last) {
+        last_temporary = &temporary;
+        continue;
+      }
+      Rename(temporary, dir_ + "/" + name);
+    }
+    std::error_code error;
+    for (const std::filesystem::directory_entry& entry :
+         std::filesystem::directory_iterator(dir_, error)) {
+      const std::string name = entry.path().filename().string();
+      if (IsResultFile(name) && !names.count(name)) {
+        std::filesystem::remove(entry.path(), error);
+      }
+    }
+    if (last_temporary != nullptr) Rename(*last_temporary, last_path);
+    committed_ = true;
+  }
+
+  /// TemporaryPathFor(DIR/NAME).
+  static std::string TemporaryPath(const std::string& dir, const std::string& name) {
+    return TemporaryPathFor(dir + "/" + name);
+  }
+
+  /// Removes the temporaries in `dir` left by writers that died before
+  /// their commit (their process is gone).
+  static void RemoveAbandoned(const std::string& dir) {
+    std::error_code error;
+    for (const std::filesystem::directory_entry& entry :
+         std::filesystem::directory_iterator(dir, error)) {
+      const std::string name = entry.path().filename().string();
+      const size_t at = name.rfind(".tmp-");
+      if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
+      const size_t end = name.find('.', at + 5);
+      const std::string digits =
+          name.substr(at + 5, end == std::string::npos ? std::string::npos : end - at - 5);
+      if (digits.empty() || digits.size() > 9 ||
+          digits.find_first_not_of("0123456789") != std::string::npos) {
+        continue;
+      }
+      const pid_t pid = static_cast<pid_t>(std::stol(digits));
+      if (pid == ::getpid() || (::kill(pid, 0) != 0 && errno == ESRCH)) {
+        std::filesystem::remove(entry.path(), error);
+      }
+    }
+  }
+
+  /// The names of the files WriteLabelOutputs writes: labels.json,
+  /// skeleton.ply, hull.ply, contact_sheet.png, overlay_NN.png.
+  static bool IsResultFile(const std::string& name) {
+    if (name == "labels.json" || name == "skeleton.ply" || name == "hull.ply" ||
+        name == "contact_sheet.png") {
+      return true;
+    }
+    const std::string prefix = "overlay_", suffix = ".png";
+    if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      return false;
+    }
+    const std::string digits =
+        name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    return digits.find_first_not_of("0123456789") == std::string::npos;
+  }
+
+ private:
+  static void Rename(const std::string& from, const std::string& to) {
+    if (std::rename(from.c_str(), to.c_str()) != 0) {
+      throw std::invalid_argument(to + ": cannot put in place: " + std::strerror(errno));
+    }
+  }
+
+  std::string dir_;
+  std::vector<std::pair<std::string, std::string>> files_;
+  bool committed_ = false;
+};
+
+// 64-bit FNV-1a of a file's bytes, as 16 hex digits, and its size.
+std::pair<std::string, uint64_t> HashFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  uint64_t hash = 14695981039346656037ull;
+  uint64_t size = 0;
+  char buffer[1 << 16];
+  while (in) {
+    in.read(buffer, sizeof(buffer));
+    const std::streamsize n = in.gcount();
+    for (std::streamsize i = 0; i < n; ++i) {
+      hash = (hash ^ static_cast<unsigned char>(buffer[i])) * 1099511628211ull;
+    }
+    size += static_cast<uint64_t>(n);
+  }
+  if (in.bad()) throw std::invalid_argument(path + ": cannot read back");
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(hash));
+  return {hex, size};
 }
+
+// The overlay of every view and the contact sheet, with their file names.
+std::vector<std::pair<std::string, RgbImage>> OverlayImages(
+    const LabelResult& result, const std::vector<OverlayView>& views) {
+  SkeletonDrawing drawing;
+  drawing.polylines = result.tree.polylines;
+  for (const TreeVertex& vertex : result.tree.tree.Vertices()) {
+    if (vertex.position) {
+      drawing.tree_vertices.push_back(
+          {(*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]});
+    }
+  }
+  for (const PartLabel& label : result.labels) {
+    drawing.labels.push_back({label.name, label.found, label.position});
+  }
+  std::vector<std::pair<std::string, RgbImage>> images;
+  std::vector<RgbImage> sheet;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const OverlayView& view = views[i];
+    RgbImage background;
+    if (!view.image_path.empty()) {
+      background = ReadRgbImage(view.image_path);
+    } else {
+      background = MaskToRgb(view.silhouette);
+    }
+    char name[32];
+    std::snprintf(name, sizeof(name), "overlay_%02d.png", static_cast<int>(i));
+    drawing.caption = "view " + std::to_string(i) +
+                      (view.camera.name.empty() ? "" : " (" + view.camera.name + ")");
+    images.emplace_back(name, DrawOverlay(view.camera, background, drawing));
+    sheet.push_back(images.back().second);
+  }
+  if (!sheet.empty()) images.emplace_back("contact_sheet.png", ContactSheet(sheet));
+  return images;
+}
+
+Json LabelsJsonObject(const LabelResult& result);
 
 }  // namespace
 
 std::string LabelsJson(const LabelResult& result, int indent) {
+  return LabelsJsonObject(result).dump(indent);
+}
+
+namespace {
+
+Json LabelsJsonObject(const LabelResult& result) {
   Json json;
   json["schema_version"] = 1;
   Json labels = Json::object();
@@ -168,8 +367,10 @@ std::string LabelsJson(const LabelResult& result, int indent) {
                         {"added_leaves", added}};
   json["pattern"] = Json::parse(TreeToJson(result.pattern, -1));
   json["options"] = OptionsJson(result.options);
-  return json.dump(indent);
+  return json;
 }
+
+}  // namespace
 
 void WriteLabelledSkeletonPly(const std::string& path, const LabelResult& result) {
   const CurveSkeleton& skeleton = result.skeleton;
@@ -185,7 +386,7 @@ void WriteLabelledSkeletonPly(const std::string& path, const LabelResult& result
     const int i = NearestSkeletonVertex(skeleton, label.position);
     if (i >= 0) colours[i] = LabelColour(label.name);
   }
-  std::ofstream out = OpenForWriting(path);
+  std::ostringstream out;
   out << "ply\nformat ascii 1.0\ncomment poseinit labelled curve skeleton\n"
       << "element vertex " << skeleton.positions.size() << "\n"
       << "property float x\nproperty float y\nproperty float z\n"
@@ -199,44 +400,15 @@ void WriteLabelledSkeletonPly(const std::string& path, const LabelResult& result
         << int(colours[i][1]) << ' ' << int(colours[i][2]) << '\n';
   }
   for (const auto& e : skeleton.edges) out << e[0] << ' ' << e[1] << '\n';
-  if (!out) throw std::invalid_argument(path + ": write failed");
+  WriteFileBytes(path, out.str());
 }
 
 std::vector<std::string> WriteOverlays(const std::string& dir, const LabelResult& result,
                                        const std::vector<OverlayView>& views) {
-  SkeletonDrawing drawing;
-  drawing.polylines = result.tree.polylines;
-  for (const TreeVertex& vertex : result.tree.tree.Vertices()) {
-    if (vertex.position) {
-      drawing.tree_vertices.push_back(
-          {(*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]});
-    }
-  }
-  for (const PartLabel& label : result.labels) {
-    drawing.labels.push_back({label.name, label.found, label.position});
-  }
   std::vector<std::string> written;
-  std::vector<RgbImage> images;
-  for (size_t i = 0; i < views.size(); ++i) {
-    const OverlayView& view = views[i];
-    RgbImage background;
-    if (!view.image_path.empty()) {
-      background = ReadRgbImage(view.image_path);
-    } else {
-      background = MaskToRgb(view.silhouette);
-    }
-    char name[32];
-    std::snprintf(name, sizeof(name), "overlay_%02d.png", static_cast<int>(i));
-    drawing.caption = "view " + std::to_string(i) +
-                      (view.camera.name.empty() ? "" : " (" + view.camera.name + ")");
-    images.push_back(DrawOverlay(view.camera, background, drawing));
+  for (const auto& [name, image] : OverlayImages(result, views)) {
     const std::string path = dir + "/" + name;
-    WritePng(path, images.back());
-    written.push_back(path);
-  }
-  if (!images.empty()) {
-    const std::string path = dir + "/contact_sheet.png";
-    WritePng(path, ContactSheet(images));
+    WritePng(path, image);
     written.push_back(path);
   }
   return written;
@@ -249,30 +421,108 @@ std::vector<std::string> WriteLabelOutputs(const std::string& dir, LabelResult* 
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) throw std::invalid_argument(dir + ": cannot create the folder: " + error.message());
-  std::vector<std::string> written;
-  const std::string ply = dir + "/skeleton.ply";
-  WriteLabelledSkeletonPly(ply, *result);
-  written.push_back(ply);
+  StagedFiles::RemoveAbandoned(dir);
+  StagedFiles staged(dir);
+  staged.Add("skeleton.ply", [&](const std::string& path) {
+    WriteLabelledSkeletonPly(path, *result);
+  });
   if (result->hull) {
-    const std::string hull = dir + "/hull.ply";
-    WriteMesh(hull, *result->hull);
-    written.push_back(hull);
+    staged.Add("hull.ply", [&](const std::string& path) { WriteMesh(path, *result->hull); });
   }
   if (overlays) {
-    for (const std::string& path : WriteOverlays(dir, *result, views)) written.push_back(path);
+    for (const auto& [name, image] : OverlayImages(*result, views)) {
+      staged.Add(name, [&](const std::string& path) { WritePng(path, image); });
+    }
+  }
+  Json outputs = Json::array();
+  for (const auto& [name, temporary] : staged.files()) {
+    const auto [hash, bytes] = HashFile(temporary);
+    outputs.push_back({{"file", name}, {"bytes", bytes}, {"fnv1a64", hash}});
   }
   result->timings_ms.push_back(
       {"write", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                           start)
                     .count()});
-  const std::string labels = dir + "/labels.json";
-  {
-    std::ofstream out = OpenForWriting(labels);
-    out << LabelsJson(*result) << "\n";
-    if (!out) throw std::invalid_argument(labels + ": write failed");
+  Json json = LabelsJsonObject(*result);
+  json["outputs"] = outputs;
+  const std::string text = json.dump(2) + "\n";
+  staged.Add("labels.json", [&](const std::string& path) { WriteFileBytes(path, text); });
+  staged.Commit("labels.json");
+  std::vector<std::string> written;
+  written.push_back(dir + "/labels.json");
+  for (const auto& [name, temporary] : staged.files()) {
+    if (name != "labels.json") written.push_back(dir + "/" + name);
   }
-  written.insert(written.begin(), labels);
   return written;
+}
+
+void RemoveAbandonedTemporaries(const std::string& dir) { StagedFiles::RemoveAbandoned(dir); }
+
+std::string TemporaryPathFor(const std::string& path) {
+  const std::filesystem::path target(path);
+  return (target.parent_path() / ("." + target.stem().string() + ".tmp-" +
+                                  std::to_string(::getpid()) + target.extension().string()))
+      .string();
+}
+
+OutputFolderLock::OutputFolderLock(const std::string& dir) : dir_(dir) {
+  std::error_code error;
+  created_ = std::filesystem::create_directories(dir, error);
+  if (error) throw std::invalid_argument(dir + ": cannot create the folder: " + error.message());
+  path_ = dir + "/" + kOutputLockName;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      throw std::invalid_argument(dir + ": cannot lock the folder (" + kOutputLockName +
+                                  "): " + std::strerror(errno));
+    }
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int why = errno;
+      std::string pid;
+      // The holder writes its pid right after it locks.
+      for (int wait = 0; wait < 50 && pid.empty(); ++wait) {
+        char buffer[32] = {};
+        const ssize_t n = ::pread(fd, buffer, sizeof(buffer) - 1, 0);
+        if (n > 0) pid.assign(buffer, static_cast<size_t>(n));
+        while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+        if (pid.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      ::close(fd);
+      if (why == EWOULDBLOCK) {
+        throw std::invalid_argument(dir + ": another poseinit is writing here (pid " +
+                                    (pid.empty() ? std::string("unknown") : pid) + ")");
+      }
+      throw std::invalid_argument(dir + ": cannot lock the folder (" + kOutputLockName +
+                                  "): " + std::strerror(why));
+    }
+    // The previous holder removes the file as it lets go: a lock on a file
+    // no longer at the path locks nothing; open the new one.
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) != 0 || ::stat(path_.c_str(), &named) != 0 ||
+        held.st_ino != named.st_ino || held.st_dev != named.st_dev) {
+      ::close(fd);
+      continue;
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd, 0) != 0 ||
+        ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+      const int why = errno;
+      ::unlink(path_.c_str());
+      ::close(fd);
+      throw std::invalid_argument(path_ + ": cannot write: " + std::strerror(why));
+    }
+    fd_ = fd;
+    return;
+  }
+  throw std::invalid_argument(dir + ": cannot lock the folder (" + kOutputLockName +
+                              " keeps being replaced)");
+}
+
+OutputFolderLock::~OutputFolderLock() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());
+  ::close(fd_);
+  if (created_) ::rmdir(dir_.c_str());  // only when empty
 }
 
 LabelResult LabelSilhouetteFolder(const std::string& path, const std::string& out_dir,
@@ -299,13 +549,106 @@ std::vector<OverlayView> ViewsOf(const SilhouetteSet& set) {
   return views;
 }
 
+namespace {
+
+// Typed reads of a labels.json for inspect: a missing key or a wrong type
+// is one error naming the file and the key path ("confidence.cost: not a
+// number (a string)"), never the JSON library's.
+class LabelsReader {
+ public:
+  explicit LabelsReader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& problem) const {
+    throw std::invalid_argument(source_ + ": " + (path.empty() ? "" : path + ": ") + problem);
+  }
+  static std::string Join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  static std::string TypeOf(const Json& v) {
+    if (v.is_null()) return "null";
+    if (v.is_boolean()) return "a boolean";
+    if (v.is_number()) return "a number";
+    if (v.is_string()) return "a string";
+    if (v.is_array()) return "an array";
+    return "an object";
+  }
+  const Json& Object(const Json& v, const std::string& path) const {
+    if (!v.is_object()) Fail(path, "not an object (" + TypeOf(v) + ")");
+    return v;
+  }
+  // The member `key` of the object `v` at `path`; nullptr when absent.
+  const Json* Find(const Json& v, const std::string& key, const std::string& path) const {
+    Object(v, path);
+    const auto it = v.find(key);
+    return it == v.end() ? nullptr : &*it;
+  }
+  const Json& Member(const Json& v, const std::string& key, const std::string& path) const {
+    const Json* member = Find(v, key, path);
+    if (member == nullptr) Fail(Join(path, key), "missing");
+    return *member;
+  }
+  double Number(const Json& v, const std::string& path) const {
+    if (!v.is_number()) Fail(path, "not a number (" + TypeOf(v) + ")");
+    return v.get<double>();
+  }
+  int Integer(const Json& v, const std::string& path) const {
+    if (!v.is_number_integer() || v.get<int64_t>() < std::numeric_limits<int>::min() ||
+        v.get<int64_t>() > std::numeric_limits<int>::max()) {
+      Fail(path, "not an integer (" + TypeOf(v) + ")");
+    }
+    return v.get<int>();
+  }
+  std::string String(const Json& v, const std::string& path) const {
+    if (!v.is_string()) Fail(path, "not a string (" + TypeOf(v) + ")");
+    return v.get<std::string>();
+  }
+  bool Bool(const Json& v, const std::string& path) const {
+    if (!v.is_boolean()) Fail(path, "not true or false (" + TypeOf(v) + ")");
+    return v.get<bool>();
+  }
+  // Optional members with a default (absent: the default; present: typed).
+  std::string OptString(const Json& v, const std::string& key, const std::string& fallback,
+                        const std::string& path) const {
+    const Json* member = Find(v, key, path);
+    return member == nullptr ? fallback : String(*member, Join(path, key));
+  }
+  bool OptBool(const Json& v, const std::string& key, bool fallback,
+               const std::string& path) const {
+    const Json* member = Find(v, key, path);
+    return member == nullptr ? fallback : Bool(*member, Join(path, key));
+  }
+  int OptInteger(const Json& v, const std::string& key, int fallback,
+                 const std::string& path) const {
+    const Json* member = Find(v, key, path);
+    return member == nullptr ? fallback : Integer(*member, Join(path, key));
+  }
+  // "(x, y, z)" to 3 decimals; "-" when `v` is not an array of three.
+  std::string Vector(const Json& v, const std::string& path) const {
+    if (!v.is_array() || v.size() != 3) return "-";
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(3) << "("
+      << Number(v[0], path + "[0]") << ", " << Number(v[1], path + "[1]") << ", "
+      << Number(v[2], path + "[2]") << ")";
+    return s.str();
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
 std::string InspectLabelsJson(const std::string& text, const std::string& source) {
+  // Depth-limited and with plain messages first; then again in order (the
+  // labels and stages print in the file's order).
+  ParseJsonText(text, source);
   Json json;
   try {
     json = Json::parse(text);
-  } catch (const nlohmann::json::exception& error) {
-    throw std::invalid_argument(source + ": not JSON: " + error.what());
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument(source + ": not JSON");
   }
+  const LabelsReader reader(source);
   const auto require = [&](const char* key) -> const Json& {
     if (!json.is_object() || !json.contains(key)) {
       throw std::invalid_argument(source + ": not a labels.json: no \"" + std::string(key) +
@@ -319,87 +662,97 @@ std::string InspectLabelsJson(const std::string& text, const std::string& source
   }
   std::ostringstream out;
   out << std::fixed;
-  const auto vec = [](const Json& v) {
-    std::ostringstream s;
-    s << std::fixed << std::setprecision(3);
-    if (!v.is_array() || v.size() != 3) return std::string("-");
-    s << "(" << v[0].get<double>() << ", " << v[1].get<double>() << ", " << v[2].get<double>()
-      << ")";
-    return s.str();
-  };
-  try {
-    const Json& subject = require("subject");
-    const Json& src = json.contains("source") ? json["source"] : Json::object();
-    out << source << ": " << src.value("kind", std::string("?")) << " "
-        << src.value("input", std::string("?")) << "\n";
-    out << std::setprecision(3) << "subject: height " << subject["height"].get<double>()
-        << (subject.value("height_estimated", false) ? " (estimated)" : " (given)") << ", up "
-        << vec(subject["up"]) << " (" << subject.value("up_source", std::string()) << ")"
-        << ", facing " << vec(subject["facing"]) << " ("
-        << subject.value("facing_source", std::string()) << ")\n";
-    // Leaves the peaks added (`label`), and the candidate trees.
-    std::map<int, std::string> added;  // id -> where: "peak" or "ground contact"
-    const Json candidates = json.contains("candidates") ? json["candidates"] : Json::object();
-    if (candidates.contains("added_leaves")) {
-      for (const Json& leaf : candidates["added_leaves"]) {
-        added[leaf["id"].get<int>()] = leaf.value("at", std::string("peak"));
-      }
+  const Json& subject = reader.Object(require("subject"), "subject");
+  const Json none = Json::object();
+  const Json& src = json.contains("source") ? reader.Object(json["source"], "source") : none;
+  out << source << ": " << reader.OptString(src, "kind", "?", "source") << " "
+      << reader.OptString(src, "input", "?", "source") << "\n";
+  out << std::setprecision(3) << "subject: height "
+      << reader.Number(reader.Member(subject, "height", "subject"), "subject.height")
+      << (reader.OptBool(subject, "height_estimated", false, "subject") ? " (estimated)"
+                                                                          : " (given)")
+      << ", up " << reader.Vector(reader.Member(subject, "up", "subject"), "subject.up")
+      << " (" << reader.OptString(subject, "up_source", "", "subject") << ")"
+      << ", facing "
+      << reader.Vector(reader.Member(subject, "facing", "subject"), "subject.facing") << " ("
+      << reader.OptString(subject, "facing_source", "", "subject") << ")\n";
+  // Leaves the peaks added (`label`), and the candidate trees.
+  std::map<int, std::string> added;  // id -> where: "peak" or "ground contact"
+  const Json& candidates =
+      json.contains("candidates") ? reader.Object(json["candidates"], "candidates") : none;
+  if (const Json* leaves = reader.Find(candidates, "added_leaves", "candidates")) {
+    if (!leaves->is_array()) {
+      reader.Fail("candidates.added_leaves", "not an array (" + LabelsReader::TypeOf(*leaves) + ")");
     }
-    int num_contacts = 0;
-    for (const auto& [id, at] : added) num_contacts += at == "ground contact";
-    out << "labels:\n";
-    for (const auto& [name, label] : require("labels").items()) {
-      out << "  " << std::left << std::setw(11) << name << std::right;
-      if (label.value("found", false)) {
-        const int vertex = label["data_vertex"].get<int>();
-        const auto leaf = added.find(vertex);
-        out << " " << vec(label["position"]) << "  data vertex " << vertex
-            << (leaf == added.end() ? "" : " (a " + leaf->second + "'s leaf)") << "\n";
-      } else {
-        out << " not found\n";
-      }
+    for (size_t i = 0; i < leaves->size(); ++i) {
+      const std::string path = "candidates.added_leaves[" + std::to_string(i) + "]";
+      const Json& leaf = (*leaves)[i];
+      added[reader.Integer(reader.Member(leaf, "id", path), path + ".id")] =
+          reader.OptString(leaf, "at", "peak", path);
     }
-    if (candidates.contains("count")) {
-      out << "trees: " << candidates["count"].get<int>() << " candidate(s) ("
-          << candidates.value("loops_broken", 0) << " loop(s) broken), chose "
-          << candidates.value("index", 0) << "; " << added.size() - num_contacts
-          << " leaf(s) added at the shape's peaks";
-      if (num_contacts > 0) out << ", " << num_contacts << " at its ground contacts (the feet)";
-      out << "\n";
-    }
-    const Json& c = require("confidence");
-    out << "confidence: cost " << std::setprecision(4) << c["cost"].get<double>() << " ("
-        << std::setprecision(1) << 100 * c["relative_cost"].get<double>()
-        << "% of the model's weight)";
-    if (c["margin"].is_null()) {
-      out << ", no other labelling\n";
-    } else {
-      out << ", margin " << std::setprecision(4) << c["margin"].get<double>() << " ("
-          << std::setprecision(1) << 100 * c["relative_margin"].get<double>()
-          << "%) to the best labelling that moves the "
-          << c["runner_up"].value("changed", std::string("?")) << "\n";
-    }
-    if (c.value("poor_fit", false)) {
-      out << "poor fit: the body model's cost is above " << std::setprecision(0)
-          << 100 * kPoorFitRelativeCost << "% of its weight; the labels are unreliable\n";
-    }
-    const Json& sides = c["sides"];
-    out << std::setprecision(3) << "sides: hands "
-        << (sides["hands_margin"].is_null() ? std::string("-")
-                                            : std::to_string(sides["hands_margin"].get<double>()))
-        << ", feet "
-        << (sides["feet_margin"].is_null() ? std::string("-")
-                                           : std::to_string(sides["feet_margin"].get<double>()))
-        << " of the height apart across the body; facing agreement "
-        << sides["facing_agreement"].get<double>() << "\n";
-    out << "timings (ms):";
-    for (const auto& [stage, ms] : require("timings_ms").items()) {
-      out << " " << stage << " " << std::setprecision(1) << ms.get<double>();
-    }
-    out << "\n";
-  } catch (const nlohmann::json::exception& error) {
-    throw std::invalid_argument(source + ": not a labels.json: " + error.what());
   }
+  int num_contacts = 0;
+  for (const auto& [id, at] : added) num_contacts += at == "ground contact";
+  out << "labels:\n";
+  for (const auto& [name, label] : reader.Object(require("labels"), "labels").items()) {
+    const std::string path = "labels." + name;
+    out << "  " << std::left << std::setw(11) << name << std::right;
+    if (reader.OptBool(label, "found", false, path)) {
+      const int vertex =
+          reader.Integer(reader.Member(label, "data_vertex", path), path + ".data_vertex");
+      const auto leaf = added.find(vertex);
+      out << " " << reader.Vector(reader.Member(label, "position", path), path + ".position")
+          << "  data vertex " << vertex
+          << (leaf == added.end() ? "" : " (a " + leaf->second + "'s leaf)") << "\n";
+    } else {
+      out << " not found\n";
+    }
+  }
+  if (const Json* count = reader.Find(candidates, "count", "candidates")) {
+    out << "trees: " << reader.Integer(*count, "candidates.count") << " candidate(s) ("
+        << reader.OptInteger(candidates, "loops_broken", 0, "candidates")
+        << " loop(s) broken), chose " << reader.OptInteger(candidates, "index", 0, "candidates")
+        << "; " << added.size() - num_contacts << " leaf(s) added at the shape's peaks";
+    if (num_contacts > 0) out << ", " << num_contacts << " at its ground contacts (the feet)";
+    out << "\n";
+  }
+  const Json& c = reader.Object(require("confidence"), "confidence");
+  const auto number = [&](const Json& object, const char* key, const std::string& path) {
+    return reader.Number(reader.Member(object, key, path), path + "." + key);
+  };
+  out << "confidence: cost " << std::setprecision(4) << number(c, "cost", "confidence")
+      << " (" << std::setprecision(1) << 100 * number(c, "relative_cost", "confidence")
+      << "% of the model's weight)";
+  if (reader.Member(c, "margin", "confidence").is_null()) {
+    out << ", no other labelling\n";
+  } else {
+    const Json* runner_up = reader.Find(c, "runner_up", "confidence");
+    out << ", margin " << std::setprecision(4) << number(c, "margin", "confidence") << " ("
+        << std::setprecision(1) << 100 * number(c, "relative_margin", "confidence")
+        << "%) to the best labelling that moves the "
+        << (runner_up == nullptr
+                ? std::string("?")
+                : reader.OptString(*runner_up, "changed", "?", "confidence.runner_up"))
+        << "\n";
+  }
+  if (reader.OptBool(c, "poor_fit", false, "confidence")) {
+    out << "poor fit: the body model's cost is above " << std::setprecision(0)
+        << 100 * kPoorFitRelativeCost << "% of its weight; the labels are unreliable\n";
+  }
+  const Json& sides = reader.Object(reader.Member(c, "sides", "confidence"), "confidence.sides");
+  const auto margin = [&](const char* key) {
+    const Json& v = reader.Member(sides, key, "confidence.sides");
+    return v.is_null() ? std::string("-")
+                       : std::to_string(reader.Number(v, std::string("confidence.sides.") + key));
+  };
+  out << std::setprecision(3) << "sides: hands " << margin("hands_margin") << ", feet "
+      << margin("feet_margin") << " of the height apart across the body; facing agreement "
+      << number(sides, "facing_agreement", "confidence.sides") << "\n";
+  out << "timings (ms):";
+  for (const auto& [stage, ms] : reader.Object(require("timings_ms"), "timings_ms").items()) {
+    out << " " << stage << " " << std::setprecision(1) << reader.Number(ms, "timings_ms." + stage);
+  }
+  out << "\n";
   return out.str();
 }
 

@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "poseinit/core/file_write.h"
+
 namespace poseinit {
 namespace {
 
@@ -368,12 +370,7 @@ void WritePng(const std::string& path, const RgbImage& image) {
                                 std::string(e.what()) + ")");
   }
   if (!ok) throw std::invalid_argument(path + ": cannot encode the PNG");
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::invalid_argument(path + ": cannot open for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw std::invalid_argument(path + ": cannot write the image");
+  WriteFileBytes(path, std::string(bytes.begin(), bytes.end()));
 }
 
 RgbImage MaskToRgb(const Mask& mask) {

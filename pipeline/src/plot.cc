@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "poseinit/core/file_write.h"
+
 namespace poseinit {
 namespace {
 
@@ -466,16 +468,17 @@ void WriteLinePlotPng(const std::vector<PlotSeries>& series,
     std::error_code error;
     std::filesystem::create_directories(path.parent_path(), error);
   }
-  bool written = false;
+  // Encoded in memory, then one checked write (cv::imwrite does not report
+  // a full disk).
+  std::vector<uchar> bytes;
+  bool encoded = false;
   try {
-    written = cv::imwrite(png_path, image);
-  } catch (const cv::Exception& error) {
-    throw std::runtime_error(png_path + ": cannot write the plot (" +
-                             error.msg + ")");
+    encoded = cv::imencode(".png", image, bytes);
+  } catch (const cv::Exception&) {
+    encoded = false;
   }
-  if (!written) {
-    throw std::runtime_error(png_path + ": cannot write the plot");
-  }
+  if (!encoded) throw std::runtime_error(png_path + ": cannot encode the plot");
+  WriteFileBytes(png_path, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace poseinit

@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "poseinit/core/file_write.h"
 #include "poseinit/core/json_io.h"
 
 namespace poseinit {
@@ -282,8 +283,7 @@ void WriteSkeletonPly(const std::string& path, const CurveSkeleton& skeleton,
     if (nearest >= 0) kind[nearest] = vertex.label == "leaf" ? 1 : 2;
   }
   static const int kColours[3][3] = {{160, 160, 160}, {230, 30, 30}, {30, 60, 230}};
-  std::ofstream out(path);
-  if (!out) throw std::invalid_argument(path + ": cannot open for writing");
+  std::ostringstream out;
   out << "ply\nformat ascii 1.0\ncomment poseinit curve skeleton: red leaves, blue "
          "junctions, grey chain points\n"
       << "element vertex " << skeleton.positions.size() << "\n"
@@ -301,8 +301,7 @@ void WriteSkeletonPly(const std::string& path, const CurveSkeleton& skeleton,
   for (const std::array<int, 2>& edge : skeleton.edges) {
     out << edge[0] << " " << edge[1] << "\n";
   }
-  out.flush();
-  if (!out) throw std::invalid_argument(path + ": cannot write");
+  WriteFileBytes(path, out.str());
 }
 
 }  // namespace poseinit

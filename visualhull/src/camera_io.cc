@@ -16,6 +16,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "poseinit/core/file_write.h"
+
 namespace poseinit {
 namespace {
 
@@ -591,13 +593,13 @@ void WriteCameraSet(const std::string& path, const CameraSet& cameras) {
   if (cameras.up && !(cameras.up->allFinite() && cameras.up->norm() > 0)) {
     Fail(path, "up: not a finite non-zero vector");
   }
-  {
-    // Before OpenCV, which would log its own message.
-    std::ofstream probe(path, std::ios::binary);
-    if (!probe) Fail(path, "cannot write the file");
-  }
+  // Written in memory, then one checked write (OpenCV does not report a
+  // failed write, and would log its own message for a path it cannot open).
+  std::string text;
   try {
-    cv::FileStorage storage(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_AUTO);
+    cv::FileStorage storage(path, cv::FileStorage::WRITE | cv::FileStorage::MEMORY |
+                                      (EndsWith(name, ".xml") ? cv::FileStorage::FORMAT_XML
+                                                              : cv::FileStorage::FORMAT_YAML));
     if (!storage.isOpened()) Fail(path, "cannot write the file");
     storage.writeComment(
         "poseinit camera set (schema_version 1).\n"
@@ -633,12 +635,11 @@ void WriteCameraSet(const std::string& path, const CameraSet& cameras) {
       storage << "}";
     }
     storage << "]";
-    storage.release();
+    text = storage.releaseAndGetString();
   } catch (const cv::Exception& e) {
     Fail(path, "cannot write the camera file: " + e.msg);
   }
-  std::error_code error;
-  if (!fs::is_regular_file(path, error)) Fail(path, "cannot write the file");
+  WriteFileBytes(path, text);
 }
 
 void WriteProjectionMatrices(const std::string& path, const CameraSet& cameras) {
@@ -674,10 +675,7 @@ void WriteProjectionMatrices(const std::string& path, const CameraSet& cameras) 
       out << "\n";
     }
   }
-  std::ofstream file(path, std::ios::binary);
-  file << out.str();
-  file.close();
-  if (!file) Fail(path, "cannot write the file");
+  WriteFileBytes(path, out.str());
 }
 
 Camera CameraFromProjectionMatrix(const Eigen::Matrix<double, 3, 4>& projection, int width,

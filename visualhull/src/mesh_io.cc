@@ -24,9 +24,12 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "poseinit/core/file_write.h"
 
 namespace poseinit {
 namespace {
@@ -372,13 +375,18 @@ void WriteMesh(const std::string& path, const TriangleMesh& mesh) {
   if (ext == ".ply" || ext == ".stl") options += OpenMesh::IO::Options::Binary;
   ArrayExporter exporter(mesh);
   bool ok = false;
+  // Into memory, then one checked write: OpenMesh does not report a
+  // failed write (a full disk).
+  std::ostringstream bytes(std::ios::out | std::ios::binary);
+  if (ext == ".obj") bytes << std::fixed;  // as OpenMesh's OBJ writer to a file
   {
     QuietOpenMesh quiet;
     // OpenMesh's writers store single-precision coordinates (as its readers
     // read them): 9 digits keep every float (OBJ writes 9 decimals).
-    ok = OpenMesh::IO::IOManager().write(path, exporter, options, 9);
+    ok = OpenMesh::IO::IOManager().write(bytes, ext, exporter, options, 9);
   }
-  if (!ok) throw std::invalid_argument(path + ": cannot write the mesh");
+  if (!ok || !bytes) throw std::invalid_argument(path + ": cannot write the mesh");
+  WriteFileBytes(path, bytes.str());
 }
 
 }  // namespace poseinit

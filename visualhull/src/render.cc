@@ -30,6 +30,8 @@
 #include <thread>
 #include <vector>
 
+#include "poseinit/core/file_write.h"
+
 namespace poseinit {
 namespace {
 
@@ -407,14 +409,18 @@ void WriteMask(const std::string& path, const Mask& mask) {
       image.at<uint8_t>(y, x) = mask.At(x, y) ? 255 : 0;
     }
   }
+  // Encoded in memory, then one checked write: cv::imwrite does not
+  // report a failed write (a full disk).
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::vector<uchar> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& error) {
-    throw std::invalid_argument(path + ": cannot write the image (" +
-                                std::string(error.what()) + ")");
+    ok = cv::imencode(ext.empty() ? ".png" : ext, image, bytes);
+  } catch (const cv::Exception&) {
+    throw std::invalid_argument(path + ": cannot encode the image as '" + ext + "'");
   }
-  if (!ok) throw std::invalid_argument(path + ": cannot write the image");
+  if (!ok) throw std::invalid_argument(path + ": cannot encode the image as '" + ext + "'");
+  WriteFileBytes(path, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace poseinit

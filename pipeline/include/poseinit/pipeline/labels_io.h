@@ -21,7 +21,7 @@ namespace poseinit {
 /// below them "source", "candidates", "pattern", "options". Positions are
 /// in the input's frame and units; a label's is its data vertex's, but for
 /// a head moved off a loop cut (PartLabel::position). `indent` < 0: one
-/// line.
+/// line. (WriteLabelOutputs adds "outputs", the files written beside it.)
 std::string LabelsJson(const LabelResult& result, int indent = 2);
 
 /// The skeleton as an ASCII PLY (element vertex: x y z red green blue;
@@ -51,12 +51,62 @@ std::vector<std::string> WriteOverlays(const std::string& dir, const LabelResult
 
 /// Writes the outputs of one labelled frame into `dir` (created if needed):
 /// labels.json, skeleton.ply, hull.ply (when result has a hull) and, with
-/// `overlays`, WriteOverlays of `views`. Adds the time of writing all but
-/// labels.json itself as the stage "write" of result->timings_ms. Returns
-/// the paths written.
+/// `overlays`, the overlays and contact sheet of `views` (as
+/// WriteOverlays). Adds the time of writing all but labels.json itself as
+/// the stage "write" of result->timings_ms. Returns the paths written,
+/// labels.json first.
+///
+/// Atomic as a whole: every file is written to a temporary name in `dir`
+/// (TemporaryPathFor), every write checked; then the old labels.json is
+/// removed, the other files are renamed into place, the files of an
+/// earlier result this one does not write (skeleton.ply, hull.ply,
+/// overlay_NN.png, contact_sheet.png) are removed, and labels.json is
+/// renamed into place last. labels.json records every other file of its
+/// result ("outputs": file, bytes, fnv1a64), so a folder that holds a
+/// labels.json holds exactly the files it lists; an interruption (kill -9)
+/// leaves the old result, the new one, or, killed within the few renames
+/// of the commit, no labels.json (no result). Temporaries of a writer
+/// that died are removed by the next write into `dir`. Throws
+/// std::invalid_argument naming DIR/NAME ("cannot write: No space left on
+/// device"); the old result is then untouched.
 std::vector<std::string> WriteLabelOutputs(const std::string& dir, LabelResult* result,
                                            const std::vector<OverlayView>& views,
                                            bool overlays);
+
+/// The lock file of an output folder (OutputFolderLock).
+inline constexpr const char* kOutputLockName = ".poseinit.lock";
+
+/// An exclusive lock of an output folder while the object lives, so that
+/// two runs never write one folder at once: flock(2) on
+/// DIR/.poseinit.lock (the folder is created if needed), which holds the
+/// holder's pid. The lock dies with its process (kill -9 leaves no stale
+/// lock); the file is removed when the object is destroyed. Throws
+/// std::invalid_argument "DIR: another poseinit is writing here (pid N)"
+/// when another process holds it.
+/// A folder the lock created is removed again when the run leaves it
+/// empty (it failed before writing anything).
+class OutputFolderLock {
+ public:
+  explicit OutputFolderLock(const std::string& dir);
+  ~OutputFolderLock();
+  OutputFolderLock(const OutputFolderLock&) = delete;
+  OutputFolderLock& operator=(const OutputFolderLock&) = delete;
+
+ private:
+  std::string dir_;
+  std::string path_;
+  int fd_ = -1;
+  bool created_ = false;
+};
+
+/// The temporary name of `path` while it is written: ".STEM.tmp-PID.EXT"
+/// in the same folder (skeleton.ply: .skeleton.tmp-PID.ply), hidden, and
+/// with the extension the writers go by.
+std::string TemporaryPathFor(const std::string& path);
+
+/// Removes the temporaries (TemporaryPathFor) in `dir` of writers whose
+/// process is gone (killed before their commit).
+void RemoveAbandonedTemporaries(const std::string& dir);
 
 /// One silhouette-set frame as `poseinit label` runs it: ReadSilhouetteSet
 /// of `path` (timed as the stage "read"), LabelSilhouettes, then
