@@ -70,6 +70,15 @@ if(NOT POSEINIT_CORE_ONLY)
   add_dependencies(label_cli_tests poseinit)
   gtest_discover_tests(label_cli_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(outputs_cli_tests e2e/outputs_cli_test.cc)
+  target_link_libraries(outputs_cli_tests PRIVATE nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main)
+  target_compile_definitions(outputs_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(outputs_cli_tests poseinit)
+  gtest_discover_tests(outputs_cli_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(determinism_cli_tests e2e/determinism_cli_test.cc)
   target_link_libraries(determinism_cli_tests PRIVATE nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
