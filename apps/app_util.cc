@@ -14,9 +14,9 @@
 
 namespace poseinit {
 
-WeightedTree LoadPattern(const std::string& spec, double height) {
+WeightedTree LoadPattern(const std::string& spec, double height, int max_vertices) {
   if (spec == "body") return BodyModel(height);
-  return ReadTreeJson(spec);
+  return ReadTreeJson(spec, max_vertices);
 }
 
 std::string OneLineFailure(const CLI::App* app, const CLI::Error& error) {

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 
 #include "poseinit/core/weighted_tree.h"
@@ -23,8 +24,10 @@ std::string OneLineFailure(const CLI::App* app, const CLI::Error& error);
   } while (false)
 
 /// The pattern named on a command line: "body" (the body model for a
-/// subject `height` tall) or the path of a tree JSON file.
-WeightedTree LoadPattern(const std::string& spec, double height);
+/// subject `height` tall) or the path of a tree JSON file, refused past
+/// `max_vertices` vertices (see ReadTreeJson).
+WeightedTree LoadPattern(const std::string& spec, double height,
+                         int max_vertices = std::numeric_limits<int>::max());
 
 /// Parses "x,y,z" into three finite numbers; throws std::invalid_argument
 /// naming `option` otherwise.

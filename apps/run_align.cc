@@ -83,9 +83,18 @@ int RunAlign(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--report", report,
                "also print, on stderr, where each pattern vertex went");
+  AlignmentOptions options;
+  app.add_option("--max-tree-vertices", options.max_tree_vertices,
+                 "refuse a pattern or data tree with more vertices than this")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  app.add_option("--max-alignment-work", options.max_alignment_work,
+                 "refuse an alignment estimated to take more steps than this "
+                 "(about 1.3e9 a second)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e18));
   POSEINIT_PARSE(app, argc, argv);
 
-  AlignmentOptions options;
   if (!ParseAlignmentMode(mode_name, &options.mode)) {
     throw std::invalid_argument("--mode: unknown mode '" + mode_name +
                                 "' (rooted, rooted-unrooted, unrooted-rooted, "
@@ -95,15 +104,30 @@ int RunAlign(int argc, char** argv) {
     throw std::invalid_argument("--cost: unknown cost '" + cost_name +
                                 "' (abs, squared)");
   }
-  const WeightedTree pattern = LoadPattern(pattern_spec, height);
-  const WeightedTree data = ReadTreeJson(data_path);
+  // Trees past --max-tree-vertices are refused right after parsing, before
+  // the tree is built and checked.
+  const WeightedTree pattern =
+      LoadPattern(pattern_spec, height, options.max_tree_vertices);
+  const WeightedTree data = ReadTreeJson(data_path, options.max_tree_vertices);
   // Name the file in the errors about roots.
   const std::string pattern_source = pattern_spec == "body" ? "body model" : pattern_spec;
   if (PatternIsRooted(options.mode) && !pattern.Root()) {
     throw std::invalid_argument(pattern_source + ": mode " + mode_name +
                                 " needs a \"root\" in the pattern tree");
   }
-  Aligner aligner(pattern, options);
+  // The library names the pattern "pattern"; name its file instead.
+  Aligner aligner = [&] {
+    try {
+      return Aligner(pattern, options);
+    } catch (const std::invalid_argument& error) {
+      std::string what = error.what();
+      const std::string prefix = "pattern: ";
+      if (what.compare(0, prefix.size(), prefix) == 0) {
+        what = pattern_source + ": " + what.substr(prefix.size());
+      }
+      throw std::invalid_argument(what);
+    }
+  }();
   const Alignment alignment = aligner.Align(data, data_path);
   std::string why;
   if (!CheckAlignment(pattern, data, alignment, &why)) {

@@ -16,6 +16,7 @@ if(NOT POSEINIT_CORE_ONLY)
   add_executable(visualhull_tests
     visualhull/camera_test.cc
     visualhull/hull_test.cc
+    visualhull/input_limits_test.cc
     visualhull/mesh_test.cc
     visualhull/render_test.cc
     visualhull/rig_test.cc
@@ -53,6 +54,20 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
   gtest_discover_tests(pipeline_tests DISCOVERY_TIMEOUT 60)
 
+  # Limits of the readers and the aligner, and the pose-file and
+  # ground-truth errors (needs visualhull and pipeline).
+  add_executable(limits_tests core/limits_test.cc)
+  target_link_libraries(limits_tests PRIVATE poseinit::pipeline poseinit::visualhull
+    poseinit::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(limits_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(json_limits_cli_tests e2e/json_limits_cli_test.cc)
+  target_link_libraries(json_limits_cli_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(json_limits_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>")
+  add_dependencies(json_limits_cli_tests poseinit)
+  gtest_discover_tests(json_limits_cli_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(cli_tests e2e/cli_test.cc)
   target_link_libraries(cli_tests PRIVATE poseinit::core GTest::gtest GTest::gtest_main)
   target_compile_definitions(cli_tests PRIVATE
@@ -69,6 +84,12 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
   add_dependencies(label_cli_tests poseinit)
   gtest_discover_tests(label_cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(input_cli_tests e2e/input_cli_test.cc)
+  target_link_libraries(input_cli_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(input_cli_tests PRIVATE POSEINIT_EXE="$<TARGET_FILE:poseinit>")
+  add_dependencies(input_cli_tests poseinit)
+  gtest_discover_tests(input_cli_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(outputs_cli_tests e2e/outputs_cli_test.cc)
   target_link_libraries(outputs_cli_tests PRIVATE nlohmann_json::nlohmann_json

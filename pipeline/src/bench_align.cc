@@ -178,6 +178,10 @@ BenchPairs GenerateBenchPairs(const BenchAlignOptions& options) {
   return result;
 }
 
+namespace {
+constexpr int kMaxTreeVertices = AlignmentOptions::kDefaultMaxTreeVertices;
+}  // namespace
+
 BenchPairs ParseBenchPairs(const std::string& text, const std::string& source) {
   BenchPairs result;
   std::map<std::string, int> pattern_index;  // pattern JSON -> index
@@ -188,13 +192,17 @@ BenchPairs ParseBenchPairs(const std::string& text, const std::string& source) {
     ++line_number;
     if (line.find_first_not_of(" \t\r\n") == std::string::npos) continue;
     const std::string where = source + " line " + std::to_string(line_number);
-    Json object;
-    try {
-      object = Json::parse(line);
-    } catch (const Json::parse_error& error) {
-      throw std::invalid_argument(where + ": malformed JSON (" + error.what() +
-                                  ")");
+    // A pair of trees of at most max_tree_vertices vertices each: bounded,
+    // so that one huge line cannot take seconds and gigabytes to parse.
+    const size_t max_line = 2 * TreeFileMaxBytes(kMaxTreeVertices);
+    if (line.size() > max_line) {
+      throw std::invalid_argument(
+          where + ": " + std::to_string(line.size()) + " bytes, more than the " +
+          std::to_string(max_line) + " a pair of trees of at most " +
+          std::to_string(kMaxTreeVertices) + " vertices may have");
     }
+    // Depth-limited; errors carry the column and no nlohmann tag.
+    const Json object = ParseJsonText(line, where);
     if (!object.is_object()) {
       throw std::invalid_argument(
           where + ": expected an object {\"pattern\": TREE, \"data\": TREE}");
@@ -214,11 +222,12 @@ BenchPairs ParseBenchPairs(const std::string& text, const std::string& source) {
         pattern_text, static_cast<int>(result.patterns.size()));
     if (inserted) {
       result.patterns.push_back(
-          ParseTreeJson(pattern_text, where + " (pattern)"));
+          ParseTreeJson(pattern_text, where + " (pattern)", kMaxTreeVertices));
     }
     BenchPairs::Pair pair;
     pair.pattern = entry->second;
-    pair.data = ParseTreeJson(object["data"].dump(), where + " (data)");
+    pair.data = ParseTreeJson(object["data"].dump(), where + " (data)",
+                              kMaxTreeVertices);
     pair.source = where;
     result.pairs.push_back(std::move(pair));
   }

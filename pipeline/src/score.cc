@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "poseinit/core/json_io.h"
+#include "poseinit/core/json_reader.h"
 
 namespace poseinit {
 namespace {
@@ -23,6 +24,12 @@ using Json = nlohmann::json;
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Bounds on a joints file, so that its quadratic walks stay short (the
+// files of ../shared/data have at most 163 joints and 2 joints a label).
+constexpr size_t kMaxJoints = 2000;
+constexpr size_t kMaxLabelJoints = 32;
+// Ground truth and joints files are tens of kilobytes.
+constexpr size_t kMaxTruthFileBytes = size_t{4} << 20;
 
 [[noreturn]] void Fail(const std::string& path, const std::string& where,
                        const std::string& problem) {
@@ -236,6 +243,11 @@ struct Joint {
 /// {joints: [...], extremity_position: [x, y, z]}.
 void ParseGltfJointsParts(const Json& doc, const std::string& path, GroundTruth* truth) {
   const Json& joints_json = Field(doc, "joints", "", path);
+  if (joints_json.size() > kMaxJoints) {
+    Fail(path, "joints",
+         std::to_string(joints_json.size()) + " joints, more than the " +
+             std::to_string(kMaxJoints) + " a joints file may have");
+  }
   std::map<std::string, Joint> joints;
   std::vector<std::string> order;
   for (size_t i = 0; i < joints_json.size(); ++i) {
@@ -298,6 +310,11 @@ void ParseGltfJointsParts(const Json& doc, const std::string& path, GroundTruth*
     if (!names.is_array() || names.empty()) {
       Fail(path, where + ".joints", "expected a non-empty array of joint names");
     }
+    if (names.size() > kMaxLabelJoints) {
+      Fail(path, where + ".joints",
+           std::to_string(names.size()) + " joints, more than the " +
+               std::to_string(kMaxLabelJoints) + " a label may name");
+    }
     std::vector<std::string> part_joints;
     for (const Json& joint : names) {
       if (!joint.is_string()) Fail(path, where + ".joints", "expected joint names");
@@ -336,6 +353,13 @@ void ParseMakeHumanParts(const Json& doc, const std::string& path, GroundTruth* 
   const Json& labels = Field(doc, "labels", "", path);
   const Json& bones_json = Field(Field(doc, "skeleton", "", path), "bones", "skeleton", path);
   if (!bones_json.is_object()) Fail(path, "skeleton.bones", "expected an object");
+  if (!joints_json.is_object()) Fail(path, "joints", "expected an object");
+  if (bones_json.size() > kMaxJoints || joints_json.size() > kMaxJoints) {
+    Fail(path, bones_json.size() > kMaxJoints ? "skeleton.bones" : "joints",
+         std::to_string(std::max(bones_json.size(), joints_json.size())) +
+             " entries, more than the " + std::to_string(kMaxJoints) +
+             " a joints file may have");
+  }
   std::map<std::string, Bone> bones;
   for (const auto& [name, entry] : bones_json.items()) {
     const std::string where = "skeleton.bones." + name;
@@ -447,20 +471,17 @@ const TruePart* GroundTruth::Find(const std::string& name) const {
 }
 
 GroundTruth ParseGroundTruth(const std::string& text, const std::string& path) {
-  Json doc;
-  try {
-    doc = Json::parse(text);
-  } catch (const Json::parse_error& error) {
-    std::string what = error.what();
-    std::replace(what.begin(), what.end(), '\n', ' ');
-    Fail(path, "", "malformed JSON: " + what);
-  }
+  // Depth-limited; malformed JSON and numbers like 1e400 are reported with
+  // their position (and key path).
+  const JsonReader reader(path);
+  const Json doc = reader.ParseAny(text);
   if (!doc.is_object()) Fail(path, "", "expected a JSON object");
   try {
     if (doc.contains("extremities")) return ParseSynthTruth(doc, path);
     if (doc.contains("labels") && doc.contains("joints")) return ParseJointsTruth(doc, path);
   } catch (const Json::exception& error) {
-    Fail(path, "", std::string("unexpected content: ") + error.what());
+    // A field read this file's checks missed: no "[json.exception...]" tag.
+    throw reader.Error("unexpected content", error);
   }
   Fail(path, "",
        "neither a ground truth (no \"extremities\") nor a joints file (no \"labels\" and "
@@ -470,7 +491,7 @@ GroundTruth ParseGroundTruth(const std::string& text, const std::string& path) {
 GroundTruth ReadGroundTruth(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) Fail(path, "", "no such file");
-  return ParseGroundTruth(ReadTextFile(path), path);
+  return ParseGroundTruth(ReadTextFile(path, kMaxTruthFileBytes), path);
 }
 
 std::string GroundTruthToJson(const GroundTruth& truth, int indent) {

@@ -391,7 +391,7 @@ TEST(PoseFile, ErrorsNameTheFileTheKeyAndTheProblem) {
       {R"({"base": "dancing"})", "pose.json: base: unknown pose 'dancing' (known: tpose"},
       {R"({"seed": 3})", "pose.json: seed: only applies to \"base\": \"random\""},
       {R"({"base": "random", "seed": -3})", "pose.json: seed: must be an integer"},
-      {R"({"joints": {"spine": {"flexion": 10},)", "pose.json: not valid JSON"},
+      {R"({"joints": {"spine": {"flexion": 10},)", "pose.json: malformed JSON at line 1"},
       {R"([1, 2])", "pose.json: a pose file is a JSON object, got array"},
   };
   for (const Case& c : cases) {
@@ -402,7 +402,8 @@ TEST(PoseFile, ErrorsNameTheFileTheKeyAndTheProblem) {
     ReadPoseFile("/nonexistent/pose.json");
     FAIL() << "expected an exception";
   } catch (const std::invalid_argument& error) {
-    EXPECT_EQ(std::string(error.what()), "/nonexistent/pose.json: cannot open the pose file");
+    EXPECT_EQ(std::string(error.what()),
+              "/nonexistent/pose.json: cannot open: No such file or directory");
   }
 }
 

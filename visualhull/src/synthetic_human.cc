@@ -58,6 +58,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "poseinit/core/json_io.h"
+#include "poseinit/core/json_reader.h"
 #include "poseinit/visualhull/surface.h"
 
 namespace poseinit {
@@ -951,7 +953,9 @@ BodyPose RandomPoseImpl(uint32_t seed, const BodyShape& shape) {
 
 double ReadNumber(const Json& value, const std::string& source, const std::string& key,
                   double min, double max, const char* unit) {
-  if (!value.is_number()) PoseError(source, key, "must be a number, got " + value.dump());
+  if (!value.is_number()) {
+    PoseError(source, key, "must be a number, got " + JsonReader::Show(value));
+  }
   const double number = value.get<double>();
   if (!std::isfinite(number) || number < min || number > max) {
     PoseError(source, key,
@@ -1281,12 +1285,9 @@ RandomShape RandomBodyShape(uint32_t seed, const RandomShapeOptions& options) {
 }
 
 SubjectSpec ParsePoseJson(const std::string& text, const std::string& source) {
-  Json root;
-  try {
-    root = Json::parse(text);
-  } catch (const Json::parse_error& error) {
-    throw std::invalid_argument(source + ": not valid JSON: " + error.what());
-  }
+  // Depth-limited (kMaxJsonDepth); errors name the file, the position and,
+  // for a number like 1e400, the key path.
+  Json root = ParseJsonText(text, source);
   if (!root.is_object()) {
     throw std::invalid_argument(source + ": a pose file is a JSON object, got " +
                                 std::string(root.type_name()));
@@ -1311,7 +1312,7 @@ SubjectSpec ParsePoseJson(const std::string& text, const std::string& source) {
   if (root.contains("schema_version")) {
     const Json& version = root["schema_version"];
     if (!version.is_number_integer() || version.get<int64_t>() != 1) {
-      PoseError(where, "schema_version", "must be 1, got " + version.dump());
+      PoseError(where, "schema_version", "must be 1, got " + JsonReader::Show(version));
     }
   }
   if (root.contains("name")) {
@@ -1345,7 +1346,8 @@ SubjectSpec ParsePoseJson(const std::string& text, const std::string& source) {
     const Json& value = root["seed"];
     if (!value.is_number_integer() || value.get<int64_t>() < 0 ||
         value.get<int64_t>() > 4294967295LL) {
-      PoseError(where, "seed", "must be an integer in [0, 4294967295], got " + value.dump());
+      PoseError(where, "seed",
+                "must be an integer in [0, 4294967295], got " + JsonReader::Show(value));
     }
     seed = static_cast<uint32_t>(value.get<int64_t>());
   }
@@ -1399,12 +1401,9 @@ SubjectSpec ParsePoseJson(const std::string& text, const std::string& source) {
 }
 
 SubjectSpec ReadPoseFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open the pose file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::invalid_argument(path + ": cannot read the pose file");
-  return ParsePoseJson(text.str(), path);
+  // A regular file (a directory, FIFO or /dev/zero is refused) of at most
+  // 1 MiB: a pose file or a ground_truth.json is a few kilobytes.
+  return ParsePoseJson(ReadTextFile(path, size_t{1} << 20), path);
 }
 
 std::string PoseToJson(const SubjectSpec& spec, int indent) {
