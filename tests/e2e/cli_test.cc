@@ -83,7 +83,7 @@ TEST_F(CliTest, BadInputGivesOneClearLine) {
     const char* problem;
   };
   const Case cases[] = {
-      {"malformed.json", "{\"vertices\": [", "parse"},
+      {"malformed.json", "{\"vertices\": [", "malformed JSON at line 1"},
       {"cycle.json",
        R"({"vertices": [{"id": 1}, {"id": 2}, {"id": 3}],
            "edges": [{"u": 1, "v": 2, "weight": 1}, {"u": 2, "v": 3, "weight": 1},
