@@ -28,7 +28,8 @@ int RunHull(int argc, char** argv) {
   std::string views_path;
   std::string out_path;
   HullOptions options;
-  MaskReadOptions mask_options;
+  SilhouetteSetReadOptions read_options;
+  MaskReadOptions& mask_options = read_options.mask;
   std::vector<double> bbox;
   std::string outside = ToString(options.outside);
   app.add_option("VIEWS_DIR", views_path,
@@ -100,6 +101,17 @@ int RunHull(int argc, char** argv) {
                  "every voxel on its own)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
+  app.add_option("--max-voxels", options.max_voxels,
+                 "most voxels of the grid; a larger one is refused before it is allocated")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1000}, int64_t{2147483647}));
+  app.add_option("--max-image-pixels", read_options.max_image_pixels,
+                 "most pixels of one silhouette image, checked from its header")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--confine", read_options.confine_to_folder,
+               "refuse images whose path resolves (symbolic links followed) outside the "
+               "camera file's folder (for services reading uploaded sets)");
   app.add_option("--threads", options.num_threads, "threads (0: one per core)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
@@ -129,7 +141,7 @@ int RunHull(int argc, char** argv) {
                                 ": the extension must be .ply, .obj, .off or .stl");
   }
 
-  SilhouetteSet set = ReadSilhouetteSet(views_path, mask_options);
+  SilhouetteSet set = ReadSilhouetteSet(views_path, read_options);
   for (size_t i = 0; i < set.masks.size(); ++i) {
     if (dilate > 0) {
       SilhouetteNoiseOptions grow;

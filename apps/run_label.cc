@@ -549,6 +549,15 @@ int RunLabelMesh(int argc, char** argv) {
                  "re-extract larger meshes at about this many vertices (0: never)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  MeshReadOptions mesh_read;
+  app.add_option("--max-mesh-vertices", mesh_read.max_vertices,
+                 "most vertices of the mesh read; a file declaring more is refused")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{3}, int64_t{2147483647}));
+  app.add_option("--max-mesh-faces", mesh_read.max_faces,
+                 "most triangles of the mesh read (polygons triangulated)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
   app.add_flag("--via-silhouettes", via_silhouettes,
                "render the mesh from a camera ring and label through the visual hull");
   app.add_option("--views", views, "cameras of the ring (overlays and --via-silhouettes)")
@@ -560,7 +569,7 @@ int RunLabelMesh(int argc, char** argv) {
   const OutputFolderLock lock(out_dir);
 
   const auto start = std::chrono::steady_clock::now();
-  const TriangleMesh mesh = ReadMesh(mesh_path);
+  const TriangleMesh mesh = ReadMesh(mesh_path, mesh_read);
   const double read_ms = std::chrono::duration<double, std::milli>(
                              std::chrono::steady_clock::now() - start)
                              .count();

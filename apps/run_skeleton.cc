@@ -55,6 +55,15 @@ int RunSkeleton(int argc, char** argv) {
       ->required();
   app.add_option("--out", out_path, "the data tree JSON to write ('-': stdout)")
       ->required();
+  MeshReadOptions mesh_read;
+  app.add_option("--max-mesh-vertices", mesh_read.max_vertices,
+                 "most vertices of the mesh read; a file declaring more is refused")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{3}, int64_t{2147483647}));
+  app.add_option("--max-mesh-faces", mesh_read.max_faces,
+                 "most triangles of the mesh read (polygons triangulated)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
   app.add_option("--ply", ply_path,
                  "also write the skeleton as PLY (vertices and edges; red leaves, "
                  "blue junctions)");
@@ -148,7 +157,7 @@ int RunSkeleton(int argc, char** argv) {
   info.tree_options = tree_options;
 
   auto start = std::chrono::steady_clock::now();
-  const TriangleMesh mesh = ReadMesh(mesh_path);
+  const TriangleMesh mesh = ReadMesh(mesh_path, mesh_read);
   info.read_seconds = SecondsSince(start);
   info.num_mesh_vertices = mesh.NumVertices();
   info.num_mesh_faces = mesh.NumFaces();

@@ -16,6 +16,7 @@ if(NOT POSEINIT_CORE_ONLY)
   add_executable(visualhull_tests
     visualhull/camera_test.cc
     visualhull/hull_test.cc
+    visualhull/input_limits_test.cc
     visualhull/mesh_test.cc
     visualhull/render_test.cc
     visualhull/rig_test.cc
@@ -83,6 +84,12 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
   add_dependencies(label_cli_tests poseinit)
   gtest_discover_tests(label_cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(input_cli_tests e2e/input_cli_test.cc)
+  target_link_libraries(input_cli_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(input_cli_tests PRIVATE POSEINIT_EXE="$<TARGET_FILE:poseinit>")
+  add_dependencies(input_cli_tests poseinit)
+  gtest_discover_tests(input_cli_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(outputs_cli_tests e2e/outputs_cli_test.cc)
   target_link_libraries(outputs_cli_tests PRIVATE nlohmann_json::nlohmann_json

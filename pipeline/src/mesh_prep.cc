@@ -368,6 +368,27 @@ bool MeshPrepOptions::Check(std::string* why) const {
   return with_target.Check(why);
 }
 
+namespace {
+
+// Vertices that some face uses (valid indices only): the size of the shape,
+// which a file's unused or padding vertices would overstate.
+int ReferencedVertices(const TriangleMesh& mesh) {
+  std::vector<bool> used(static_cast<size_t>(mesh.NumVertices()), false);
+  int count = 0;
+  for (int f = 0; f < mesh.NumFaces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.faces(f, k);
+      if (v >= 0 && v < mesh.NumVertices() && !used[v]) {
+        used[v] = true;
+        ++count;
+      }
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
 PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string& source,
                                     const MeshPrepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -407,7 +428,7 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     rebuild = true;
     remesh.target_vertices = options.target_vertices > 0
                                  ? options.target_vertices
-                                 : std::clamp(mesh.NumVertices(), 5000, 2000000);
+                                 : std::clamp(ReferencedVertices(mesh), 5000, 2000000);
   } else if (options.target_vertices > 0 && usable->NumVertices() > options.target_vertices) {
     prepared.reduced = true;
     rebuild = true;

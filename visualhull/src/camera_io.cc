@@ -59,6 +59,189 @@ void RequireFile(const std::string& path) {
   if (!fs::is_regular_file(path, error)) Fail(path, "not a regular file");
 }
 
+// Camera files are small (about 1 KB a camera); larger files are refused
+// before they are parsed.
+constexpr std::uintmax_t kMaxCameraFileBytes = 16u << 20;
+// Nesting deeper than this (sequences and maps, block or flow) is refused
+// before OpenCV's recursive parser sees it: poseinit's format needs 5.
+constexpr int kMaxNestingDepth = 64;
+
+// The whole file as text: a regular file of at most kMaxCameraFileBytes,
+// not empty, without NUL bytes (a binary file).
+std::string ReadCameraText(const std::string& path) {
+  std::error_code error;
+  const std::uintmax_t size = fs::file_size(path, error);
+  if (error) Fail(path, "cannot read the file's size");
+  if (size > kMaxCameraFileBytes) {
+    Fail(path, "the camera file is " + std::to_string(size) + " bytes, more than the " +
+                   std::to_string(kMaxCameraFileBytes) + " a camera file may have");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open the file");
+  std::string text(static_cast<size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<size_t>(in.gcount()));
+  if (in.bad()) Fail(path, "read error");
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    Fail(path, "empty file (no cameras)");
+  }
+  const size_t nul = text.find('\0');
+  if (nul != std::string::npos) {
+    Fail(path, "not a text file (a NUL byte at offset " + std::to_string(nul) +
+                   "): a camera file is YAML, XML or text");
+  }
+  return text;
+}
+
+// True for a plain YAML scalar that is an integer outside int's range, which
+// OpenCV would silently truncate ("99999999999" becomes 1215752191).
+bool IsLargeInteger(const std::string& token) {
+  size_t at = (token[0] == '-' || token[0] == '+') ? 1 : 0;
+  if (at == token.size() || token.size() - at < 10) return false;
+  for (size_t i = at; i < token.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(token[i]))) return false;
+  }
+  errno = 0;
+  const long long value = std::strtoll(token.c_str(), nullptr, 10);
+  return errno == ERANGE || value > 2147483647LL || value < -2147483647LL;
+}
+
+// Checks YAML text before OpenCV parses it, with a bounded scan of its own:
+// the nesting depth of block (indentation, "- ") and flow ("[", "{")
+// collections is at most kMaxNestingDepth. Returns the text to give OpenCV:
+// with the "%YAML:1.0" directive prepended when it is missing, and integers
+// too large for int written as reals (so that they are reported, not
+// truncated). Line numbers in messages are the file's.
+std::string PrepareYaml(const std::string& path, const std::string& text) {
+  std::string out;
+  out.reserve(text.size() + 16);
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (text.compare(first, 5, "%YAML") != 0) out += "%YAML:1.0\n";
+  std::vector<size_t> indents;  // block collections open, by column
+  int flow_depth = 0;
+  int line_number = 0;
+  size_t begin = 0;
+  while (begin < text.size()) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    ++line_number;
+    const std::string line = text.substr(begin, end - begin);
+    begin = end + 1;
+    const auto too_deep = [&]() {
+      Fail(path, "line " + std::to_string(line_number) + ": nested more than " +
+                     std::to_string(kMaxNestingDepth) + " levels deep");
+    };
+    const size_t col = line.find_first_not_of(' ');
+    const bool content = col != std::string::npos && line[col] != '#' && line[col] != '\r' &&
+                         line[col] != '%' && line.compare(col, 3, "---") != 0 &&
+                         line.compare(col, 3, "...") != 0;
+    if (content && flow_depth == 0) {
+      while (!indents.empty() && indents.back() > col) indents.pop_back();
+      if (indents.empty() || indents.back() < col) indents.push_back(col);
+      for (size_t at = col; at < line.size() && line[at] == '-' &&
+                            (at + 1 == line.size() || line[at + 1] == ' ');) {
+        at = line.find_first_not_of(' ', at + 1);
+        if (at == std::string::npos) at = line.size();
+        indents.push_back(at);
+        if (static_cast<int>(indents.size()) > kMaxNestingDepth) too_deep();
+      }
+      if (static_cast<int>(indents.size()) > kMaxNestingDepth) too_deep();
+    }
+    // Flow brackets and plain scalars, outside quotes and comments; in
+    // block context, every further "-" or "key:" on the line may open a
+    // collection of its own ("a: - - - x").
+    char quote = 0;
+    size_t i = 0;
+    int line_depth = 0;
+    while (i < line.size()) {
+      const char c = line[i];
+      if (quote != 0) {
+        if (c == quote) quote = 0;
+        out += c;
+        ++i;
+        continue;
+      }
+      if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+        out.append(line, i, std::string::npos);
+        break;
+      }
+      if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '[' || c == '{') {
+        ++flow_depth;
+        if (static_cast<int>(indents.size()) + flow_depth > kMaxNestingDepth) too_deep();
+      } else if (c == ']' || c == '}') {
+        flow_depth = std::max(0, flow_depth - 1);
+      } else if (c != ' ' && c != '\t' && c != ',' && c != '\r') {
+        size_t stop = line.find_first_of(" \t,[]{}\r", i);
+        if (stop == std::string::npos) stop = line.size();
+        const std::string token = line.substr(i, stop - i);
+        if (flow_depth == 0 && (token == "-" || token.back() == ':') &&
+            static_cast<int>(indents.size()) + ++line_depth > kMaxNestingDepth) {
+          too_deep();
+        }
+        out += token;
+        if (IsLargeInteger(token)) out += ".0";
+        i = stop;
+        continue;
+      }
+      out += c;
+      ++i;
+    }
+    if (end < text.size()) out += '\n';
+  }
+  return out;
+}
+
+// Checks the element nesting of XML text (at most kMaxNestingDepth) before
+// OpenCV parses it.
+void CheckXmlDepth(const std::string& path, const std::string& text) {
+  int depth = 0;
+  int line_number = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\n') ++line_number;
+    if (text[i] != '<' || i + 1 >= text.size()) continue;
+    const char next = text[i + 1];
+    if (next == '?' || next == '!') continue;
+    if (next == '/') {
+      depth = std::max(0, depth - 1);
+      continue;
+    }
+    const size_t close = text.find('>', i);
+    if (close != std::string::npos && close > i && text[close - 1] == '/') continue;
+    if (++depth > kMaxNestingDepth) {
+      Fail(path, "line " + std::to_string(line_number) + ": nested more than " +
+                     std::to_string(kMaxNestingDepth) + " levels deep");
+    }
+  }
+}
+
+// OpenCV's description of a parse error without its source location or
+// internals: "(12): Missing ':'" -> "line 12: Missing ':'" (the line in
+// `path`, `line_shift` lines before the text OpenCV read). OpenCV 4.6's
+// parsers pass that description as the function name and the function's
+// name as the message, so both are looked at.
+std::string ParseProblem(const cv::Exception& e, int line_shift) {
+  for (std::string problem : {e.func, e.err}) {
+    while (!problem.empty() && (problem.back() == '\n' || problem.back() == ' ')) {
+      problem.pop_back();
+    }
+    const size_t close = problem.find("): ");
+    const size_t open = close == std::string::npos ? std::string::npos : problem.rfind('(', close);
+    if (open == std::string::npos) continue;
+    const std::string digits = problem.substr(open + 1, close - open - 1);
+    if (digits.empty() || !std::all_of(digits.begin(), digits.end(), [](unsigned char c) {
+          return std::isdigit(c) != 0;
+        })) {
+      continue;
+    }
+    const int line = std::max(1, std::atoi(digits.c_str()) - line_shift);
+    return "malformed camera file: line " + std::to_string(line) + ": " +
+           problem.substr(close + 3);
+  }
+  return "malformed camera file: it does not parse as YAML or XML";
+}
+
 std::string BaseDir(const std::string& path) {
   return fs::path(path).parent_path().string();
 }
@@ -97,8 +280,7 @@ struct TextLine {
 // The lines of the file that hold something, split at white space; with
 // `comments`, without the lines whose first non-blank character is '#'.
 std::vector<TextLine> ReadTokenLines(const std::string& path, bool comments) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "cannot open the file");
+  std::istringstream in(ReadCameraText(path));
   std::vector<TextLine> lines;
   std::string line;
   int number = 0;
@@ -112,7 +294,6 @@ std::vector<TextLine> ReadTokenLines(const std::string& path, bool comments) {
     if (comments && text.tokens[0][0] == '#') continue;
     lines.push_back(std::move(text));
   }
-  if (in.bad()) Fail(path, "read error");
   return lines;
 }
 
@@ -262,6 +443,16 @@ double ReadReal(const cv::FileNode& node, const std::string& key) {
 }
 
 int ReadInt(const cv::FileNode& node, const std::string& key) {
+  if (node.isReal()) {
+    // Integers too large for int reach here as reals (PrepareYaml).
+    const double value = static_cast<double>(node);
+    if (std::isfinite(value) && value == std::floor(value)) {
+      std::ostringstream text;
+      text.precision(17);
+      text << value;
+      throw NodeError(key + ": " + text.str() + " is out of range (at most 2147483647)");
+    }
+  }
   if (!node.isInt()) throw NodeError(key + ": not an integer");
   return static_cast<int>(node);
 }
@@ -374,13 +565,29 @@ Camera ReadYamlCamera(const cv::FileNode& node) {
 }
 
 CameraSet ReadYaml(const std::string& path) {
+  const std::string text = ReadCameraText(path);
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  const bool xml = text[first] == '<';
+  std::string parsed;
+  int line_shift = 0;
+  if (xml) {
+    CheckXmlDepth(path, text);
+    parsed = text;
+  } else {
+    parsed = PrepareYaml(path, text);
+    line_shift = parsed.compare(0, 10, "%YAML:1.0\n") == 0 &&
+                         text.compare(first, 5, "%YAML") != 0
+                     ? 1
+                     : 0;
+  }
   cv::FileStorage storage;
   try {
-    storage.open(path, cv::FileStorage::READ);
+    storage.open(parsed, cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                             (xml ? cv::FileStorage::FORMAT_XML : cv::FileStorage::FORMAT_YAML));
   } catch (const cv::Exception& e) {
-    Fail(path, "malformed camera file: " + e.msg);
+    Fail(path, ParseProblem(e, line_shift));
   }
-  if (!storage.isOpened()) Fail(path, "cannot open or parse the camera file");
+  if (!storage.isOpened()) Fail(path, "cannot parse the camera file");
   CameraSet set;
   set.base_dir = BaseDir(path);
   try {
@@ -423,7 +630,7 @@ CameraSet ReadYaml(const std::string& path) {
       set.cameras.push_back(std::move(camera));
     }
   } catch (const cv::Exception& e) {
-    Fail(path, "malformed camera file: " + e.msg);
+    Fail(path, ParseProblem(e, line_shift));
   }
   return set;
 }
@@ -435,6 +642,10 @@ CameraSet ReadMiddlebury(const std::string& path) {
   const std::vector<TextLine> lines = ReadTokenLines(path, /*comments=*/false);
   if (lines.empty()) Fail(path, "empty file (expected the number of cameras)");
   int count = 0;
+  if (lines[0].tokens.size() == 1 && IsLargeInteger(lines[0].tokens[0])) {
+    Fail(path, "line " + std::to_string(lines[0].number) + ": declares " + lines[0].tokens[0] +
+                   " cameras but has " + std::to_string(lines.size() - 1) + " camera lines");
+  }
   if (lines[0].tokens.size() != 1 || !ParseInt(lines[0].tokens[0], &count) || count <= 0) {
     Fail(path, "line " + std::to_string(lines[0].number) +
                    ": expected the number of cameras (a positive integer)");
@@ -502,6 +713,12 @@ CameraSet ReadMatrices(const std::string& path) {
                      std::to_string(header.tokens.size()) + " fields");
     }
     int width = 0, height = 0;
+    for (int k = 1; k <= 2; ++k) {
+      if (IsLargeInteger(header.tokens[k])) {
+        Fail(path, header_at + ": " + (k == 1 ? "width " : "height ") + header.tokens[k] +
+                       " is out of range (at most 100000 pixels a side)");
+      }
+    }
     if (!ParseInt(header.tokens[1], &width) || !ParseInt(header.tokens[2], &height)) {
       Fail(path, header_at + ": width and height must be integers ('" + header.tokens[1] +
                      "', '" + header.tokens[2] + "')");

@@ -115,24 +115,6 @@ ImageHeader CheckImageFile(const std::string& path, int64_t max_pixels) {
       throw std::invalid_argument(path + ": a PNG without its IHDR header (a damaged file)");
     }
     header = {"PNG", BigEndian32(h + 16), BigEndian32(h + 20)};
-    // The chunks, to the end (bounded by the file's size): a truncated PNG
-    // is reported here, not by libpng on stderr.
-    std::uintmax_t at = 8;
-    bool idat = false, iend = false;
-    while (!iend && at + 12 <= bytes) {
-      unsigned char chunk[8];
-      in.clear();
-      in.seekg(static_cast<std::streamoff>(at));
-      if (!in.read(reinterpret_cast<char*>(chunk), 8)) break;
-      const std::uintmax_t length = BigEndian32(chunk);
-      idat = idat || std::equal(chunk + 4, chunk + 8, "IDAT");
-      iend = std::equal(chunk + 4, chunk + 8, "IEND");
-      at += 12 + length;
-    }
-    if (!iend || !idat || at > bytes) {
-      throw std::invalid_argument(path + ": a truncated or damaged PNG (its chunks end before " +
-                                  std::string(idat ? "IEND" : "the image data") + ")");
-    }
   } else if (head.size() >= 3 && h[0] == 0xFF && h[1] == 0xD8 && h[2] == 0xFF) {
     header.format = "JPEG";
     if (!JpegSize(in, &header.width, &header.height)) {
@@ -172,6 +154,26 @@ ImageHeader CheckImageFile(const std::string& path, int64_t max_pixels) {
                                 std::to_string(header.height) + " pixels, more than the " +
                                 std::to_string(max_pixels) +
                                 " an image may have (--max-image-pixels raises the limit)");
+  }
+  if (header.format == "PNG") {
+    // The chunks, to the end (bounded by the file's size): a truncated PNG
+    // is reported here, not by libpng on stderr.
+    std::uintmax_t at = 8;
+    bool idat = false, iend = false;
+    while (!iend && at + 12 <= bytes) {
+      unsigned char chunk[8];
+      in.clear();
+      in.seekg(static_cast<std::streamoff>(at));
+      if (!in.read(reinterpret_cast<char*>(chunk), 8)) break;
+      const std::uintmax_t length = BigEndian32(chunk);
+      idat = idat || std::equal(chunk + 4, chunk + 8, "IDAT");
+      iend = std::equal(chunk + 4, chunk + 8, "IEND");
+      at += 12 + length;
+    }
+    if (!iend || !idat || at > bytes) {
+      throw std::invalid_argument(path + ": a truncated or damaged PNG (its chunks end before " +
+                                  std::string(idat ? "IEND" : "the image data") + ")");
+    }
   }
   return header;
 }

@@ -90,7 +90,8 @@ struct MeshPrepOptions {
   bool repair = false;
   /// Meshes with more vertices are re-extracted from a voxel grid at about
   /// this many (>= 100; 0: never reduce). Also the size of a repaired mesh
-  /// (0: the larger of the input's vertex count and 5000).
+  /// (0: the larger of 5000 and the number of vertices the input's faces
+  /// use, at most 2000000).
   int target_vertices = 5000;
   /// Closed meshes with fewer vertices are re-extracted at target_vertices
   /// (or 5000 when that is 0) too: the flow needs a few hundred triangles
