@@ -117,36 +117,48 @@ class StagedFiles {
   /// The files added so far (name, temporary path).
   const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
 
-  /// Puts the result in place: `last` (labels.json) is removed first, the
-  /// other files are renamed into place, the files of an earlier result
-  /// that this one does not write (IsResultFile) are removed, and `last`
-  /// is renamed into place at the very end. A folder holding `last` thus
-  /// always holds the complete result `last` describes.
+  /// Puts the result in place: the old `last` (labels.json) is renamed
+  /// aside first, the other files are renamed into place, the files of an
+  /// earlier result that this one does not write (IsResultFile) are renamed
+  /// aside, and `last` is renamed into place at the very end; what was put
+  /// aside is removed after. A folder holding `last` thus always holds the
+  /// complete result `last` describes.
   void Commit(const std::string& last) {
-    const std::string last_path = dir_ + "/" + last;
-    if (::unlink(last_path.c_str()) != 0 && errno != ENOENT) {
-      throw std::invalid_argument(last_path + ": cannot replace: " + std::strerror(errno));
-    }
     std::set<std::string> names;
+    for (const auto& [name, temporary] : files_) names.insert(name);
+    std::vector<std::string> stale;
+    std::error_code error;
+    for (const std::filesystem::directory_entry& entry :
+         std::filesystem::directory_iterator(dir_, error)) {
+      const std::string name = entry.path().filename().string();
+      if (IsResultFile(name) && !names.count(name) && name != last) stale.push_back(name);
+    }
+    // From here to the rename of `last` the folder holds no result: only
+    // renames (files to discard are renamed aside, and removed after), so
+    // that the window is as short as it can be.
+    std::vector<std::string> discarded;
+    const auto discard = [&](const std::string& name) {
+      const std::string path = dir_ + "/" + name;
+      const std::string aside = TemporaryPathFor(path + ".old");
+      if (std::rename(path.c_str(), aside.c_str()) == 0) {
+        discarded.push_back(aside);
+      } else if (errno != ENOENT) {
+        throw std::invalid_argument(path + ": cannot replace: " + std::strerror(errno));
+      }
+    };
+    discard(last);
     const std::string* last_temporary = nullptr;
     for (const auto& [name, temporary] : files_) {
-      names.insert(name);
       if (name == last) {
         last_temporary = &temporary;
         continue;
       }
       Rename(temporary, dir_ + "/" + name);
     }
-    std::error_code error;
-    for (const std::filesystem::directory_entry& entry :
-         std::filesystem::directory_iterator(dir_, error)) {
-      const std::string name = entry.path().filename().string();
-      if (IsResultFile(name) && !names.count(name)) {
-        std::filesystem::remove(entry.path(), error);
-      }
-    }
-    if (last_temporary != nullptr) Rename(*last_temporary, last_path);
+    for (const std::string& name : stale) discard(name);
+    if (last_temporary != nullptr) Rename(*last_temporary, dir_ + "/" + last);
     committed_ = true;
+    for (const std::string& aside : discarded) ::unlink(aside.c_str());
   }
 
   /// TemporaryPathFor(DIR/NAME).

@@ -57,11 +57,11 @@ std::vector<std::string> WriteOverlays(const std::string& dir, const LabelResult
 /// labels.json first.
 ///
 /// Atomic as a whole: every file is written to a temporary name in `dir`
-/// (TemporaryPathFor), every write checked; then the old labels.json is
-/// removed, the other files are renamed into place, the files of an
-/// earlier result this one does not write (skeleton.ply, hull.ply,
-/// overlay_NN.png, contact_sheet.png) are removed, and labels.json is
-/// renamed into place last. labels.json records every other file of its
+/// (TemporaryPathFor), every write checked; then, by renames only, the old
+/// labels.json is put aside, the other files are put in place, the files
+/// of an earlier result this one does not write (skeleton.ply, hull.ply,
+/// overlay_NN.png, contact_sheet.png) are put aside, and labels.json is
+/// put in place last; what was put aside is removed after. labels.json records every other file of its
 /// result ("outputs": file, bytes, fnv1a64), so a folder that holds a
 /// labels.json holds exactly the files it lists; an interruption (kill -9)
 /// leaves the old result, the new one, or, killed within the few renames
