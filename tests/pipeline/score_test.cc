@@ -597,6 +597,7 @@ TEST(GroundTruthTest, SharedDataJointsFilesConvert) {
   }
   if (files.empty()) GTEST_SKIP() << "no *_joints.json under " << data;
   const ScratchDir dir("shared");
+  int upright = 0;
   for (const fs::path& file : files) {
     SCOPED_TRACE(file.string());
     const GroundTruth truth = ReadGroundTruth(file.string());
@@ -609,7 +610,24 @@ TEST(GroundTruthTest, SharedDataJointsFilesConvert) {
       EXPECT_GT((part.tip - part.base).norm(), 0.01 * truth.height) << part.name;
       EXPECT_FALSE(part.base_joint.empty()) << part.name;
     }
-    // Left is left, and the head is on top.
+    // Points at the true tips and bases are right.
+    EXPECT_TRUE(ScoreFrame(truth, AtTruth(truth)).side_correct);
+    EXPECT_TRUE(ScoreFrame(truth, AtTruth(truth, true)).side_correct);
+    const std::string out = (dir.path() / (file.stem().string() + "_truth.json")).string();
+    ConvertGroundTruth(file.string(), out);
+    ExpectSameTruth(ReadGroundTruth(out), truth);
+    // Of an upright subject (the head's tip in the top quarter of the
+    // height, both feet's in the bottom quarter): left is left, and the head
+    // is on top. Other poses of the corpus (a floor split with the hands
+    // overhead, a high kick, crossed legs in the air) hold neither.
+    const auto height_of = [&](const std::string& name) {
+      return truth.Find(name)->tip.dot(truth.up) / truth.height;
+    };
+    if (height_of("head") < 0.75 || height_of("left_foot") > 0.25 ||
+        height_of("right_foot") > 0.25) {
+      continue;
+    }
+    ++upright;
     for (const std::string type : {"hand", "foot"}) {
       const Vector3d left = truth.Find("left_" + type)->tip;
       const Vector3d right = truth.Find("right_" + type)->tip;
@@ -620,13 +638,9 @@ TEST(GroundTruthTest, SharedDataJointsFilesConvert) {
         EXPECT_GT(truth.Find("head")->tip.dot(truth.up), part.tip.dot(truth.up)) << part.name;
       }
     }
-    // Points at the true tips and bases are right.
-    EXPECT_TRUE(ScoreFrame(truth, AtTruth(truth)).side_correct);
-    EXPECT_TRUE(ScoreFrame(truth, AtTruth(truth, true)).side_correct);
-    const std::string out = (dir.path() / (file.stem().string() + "_truth.json")).string();
-    ConvertGroundTruth(file.string(), out);
-    ExpectSameTruth(ReadGroundTruth(out), truth);
   }
+  // The 8 upright rest and walking meshes at least.
+  EXPECT_GE(upright, std::min<int>(8, static_cast<int>(files.size())));
 }
 
 }  // namespace
