@@ -104,6 +104,11 @@ TEST(CameraFileLimits, TheYamlDirectiveMayBeMissing) {
   ASSERT_EQ(set.cameras.size(), 1u);
   EXPECT_EQ(set.cameras[0].fx, 500);
   EXPECT_EQ(set.cameras[0].width, 640);
+  // With a UTF-8 byte order mark, with and without the directive.
+  const std::string bom = Write(dir / "bom.yaml", "\xEF\xBB\xBF" + CameraYaml());
+  EXPECT_EQ(ReadCameraSet(bom).cameras.size(), 1u);
+  const std::string both = Write(dir / "both.yaml", "\xEF\xBB\xBF%YAML:1.0\n" + CameraYaml());
+  EXPECT_EQ(ReadCameraSet(both).cameras.size(), 1u);
 }
 
 TEST(CameraFileLimits, HugeIntegersAreReportedNotTruncated) {

@@ -82,6 +82,7 @@ std::string ReadCameraText(const std::string& path) {
   in.read(text.data(), static_cast<std::streamsize>(size));
   text.resize(static_cast<size_t>(in.gcount()));
   if (in.bad()) Fail(path, "read error");
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // a UTF-8 byte order mark
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     Fail(path, "empty file (no cameras)");
   }
