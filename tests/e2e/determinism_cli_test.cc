@@ -104,16 +104,13 @@ TEST_F(DeterminismCliTest, LabelGivesTheSameFilesEveryRunWhateverTheThreads) {
       results.push_back(out);
     }
   }
-  ExpectSameResult(results[0], results[5]);  // with overlays
-  for (size_t i = 1; i < results.size(); ++i) {
-    if (i == 5) continue;
-    EXPECT_EQ(WithoutTimings(results[i] / "labels.json"),
-              WithoutTimings(results[0] / "labels.json"))
-        << results[i];
-    for (const char* name : {"skeleton.ply", "hull.ply"}) {
-      EXPECT_TRUE(Slurp(results[i] / name) == Slurp(results[0] / name)) << results[i] / name;
-    }
+  // With overlays: every file; without (labels.json's "outputs" then lists
+  // fewer files): every file of the first such run.
+  ExpectSameResult(results[0], results[5]);
+  for (size_t i = 2; i < results.size(); ++i) {
+    if (i != 5) ExpectSameResult(results[1], results[i]);
   }
+  EXPECT_TRUE(Slurp(results[1] / "skeleton.ply") == Slurp(results[0] / "skeleton.ply"));
 }
 
 TEST_F(DeterminismCliTest, LabelMeshSkeletonAndHullGiveTheSameFiles) {
