@@ -214,9 +214,15 @@ TEST(MeshIo, SharedMeshesKeepObjVertexOrder) {
       ++checked_labels;
     }
     const MeshTopology topology = AnalyzeMesh(mesh);
-    EXPECT_TRUE(topology.IsClosedManifold()) << entry.path() << ": " << topology.Describe();
-    EXPECT_EQ(topology.num_components, 1) << entry.path();
-    EXPECT_GT(MeshVolume(mesh), 0) << entry.path();
+    if (entry.path().parent_path().filename() == "mannequiny") {
+      // The GDQuest mannequin is 59 separate parts with open seams, as the
+      // data's README says (label-mesh repairs it).
+      EXPECT_GT(topology.num_components, 1) << entry.path();
+    } else {
+      EXPECT_TRUE(topology.IsClosedManifold()) << entry.path() << ": " << topology.Describe();
+      EXPECT_EQ(topology.num_components, 1) << entry.path();
+      EXPECT_GT(MeshVolume(mesh), 0) << entry.path();
+    }
     ++checked;
   }
   EXPECT_GE(checked, 4);
