@@ -22,7 +22,8 @@ namespace poseinit_fuzz {
 /// exit. scripts/fuzz points TMPDIR into its scratch folder, so that the
 /// folders of runs that end in a crash are not left in /tmp.
 inline const std::string& ScratchDir() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler below runs after static destructors.
+  static const std::string& dir = *new std::string([] {
     const char* tmp = std::getenv("TMPDIR");
     std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
                           "/poseinit-fuzz-XXXXXX";
@@ -35,7 +36,7 @@ inline const std::string& ScratchDir() {
       std::filesystem::remove_all(ScratchDir(), error);
     });
     return pattern;
-  }();
+  }());
   return dir;
 }
 
