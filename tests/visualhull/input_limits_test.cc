@@ -90,8 +90,45 @@ TEST(CameraFileLimits, EmptyBinaryAndMalformedFilesSayWhatIsWrong) {
   const std::string bin = Write(dir / "bin.yaml", binary);
   ExpectHas(ErrorOf([&] { ReadCameraSet(bin); }), {bin + ": ", "not a text file"});
   const std::string broken =
-      Write(dir / "broken.yaml", "%YAML:1.0\nschema_version: 1\ncameras:\n  - width: [\n");
-  ExpectHas(ErrorOf([&] { ReadCameraSet(broken); }), {broken + ": malformed camera file: line "});
+      Write(dir / "broken.yaml", "%YAML:1.0\nschema_version: 1\ncameras: [1 2]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(broken); }),
+            {broken + ": malformed camera file: line 3: Missing , between the elements"});
+  // Inputs on which OpenCV's YAML parser never returned or allocated tens
+  // of gigabytes (found by tests/fuzz, minimised), refused before it sees
+  // them.
+  const std::string unclosed =
+      Write(dir / "unclosed.yaml", "%YAML:1.0\nschema_version: 1\ncameras:\n  - width: [\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(unclosed); }),
+            {unclosed + ": line 4: a '[' that is never closed"});
+  const std::string closes_nothing =
+      Write(dir / "closes.yaml", "%YAML:1.0\ncameras:\n  data: [ -4.99 ]\n0 ]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(closes_nothing); }), {"line 4: a ']' that closes no '['"});
+  const std::string directive =
+      Write(dir / "directive.yaml", "%Y!!opecols: 3\n \n        data: [ -4.9e+00 ]\n0 ]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(directive); }),
+            {"line 1: '%Y!!opecols: 3' is not the %YAML:1.0 directive"});
+  const std::string binary_tag = Write(
+      dir / "binary.yaml", "%YAML:1.0\ncameras:\n  - distortion: [0.01, 40, 0, !!binary  R: [0]]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(binary_tag); }),
+            {"line 3: the YAML tag '!!binary' is not one a camera file uses"});
+  const std::string dedent = Write(
+      dir / "dedent.yaml", "%YAML:1.0\n---\n# x\n      image: \"cam01.png\"\n      width: 640\n   -\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(dedent); }),
+            {"line 6: indented less than line 4, the document's first"});
+  const std::string huge_matrix = Write(
+      dir / "huge.yaml",
+      "%YAML:1.0\nschema_version: 1\ncameras:\n  - name: c\n    width: 640\n    height: 480\n"
+      "    K: !!opencv-matrix\n      rows: [ 100000, 1 ]\n      cols: 100000\n      dt: d\n"
+      "      data: [ 1 ]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(huge_matrix); }),
+            {"K: an opencv-matrix needs integer rows and cols"});
+  const std::string big_matrix = Write(
+      dir / "big.yaml",
+      "%YAML:1.0\nschema_version: 1\ncameras:\n  - name: c\n    width: 640\n    height: 480\n"
+      "    K: !!opencv-matrix\n      rows: 100000\n      cols: 100000\n      dt: d\n"
+      "      data: [ 1 ]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(big_matrix); }),
+            {"K: a 100000x100000 opencv-matrix; a camera's matrices are at most 16 a side"});
   const std::string folder = (dir / "sub.yaml").string();
   fs::create_directories(folder);
   ExpectHas(ErrorOf([&] { ReadCameraSet(folder); }), {folder + ": ", "not a regular file"});

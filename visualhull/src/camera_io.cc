@@ -120,6 +120,11 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
   if (text.compare(first, 5, "%YAML") != 0) out += "%YAML:1.0\n";
   std::vector<size_t> indents;  // block collections open, by column
   int flow_depth = 0;
+  std::string brackets;                // the flow brackets open, innermost last
+  std::vector<int> bracket_lines;      // the line each was opened on
+  bool seen_content = false;
+  size_t root_column = 0;              // the first content line's indentation
+  int root_line = 0;
   int line_number = 0;
   size_t begin = 0;
   while (begin < text.size()) {
@@ -133,9 +138,35 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
                      std::to_string(kMaxNestingDepth) + " levels deep");
     };
     const size_t col = line.find_first_not_of(' ');
+    // OpenCV's parser hangs on some malformed directives, tags and flow
+    // brackets (found by fuzzing): only the %YAML:1.0 directive, before
+    // any content; no tag but !!opencv-matrix; brackets that balance.
+    if (col != std::string::npos && line[col] == '%') {
+      std::string directive = line.substr(col);
+      while (!directive.empty() && (directive.back() == '\r' || directive.back() == ' ')) {
+        directive.pop_back();
+      }
+      if (seen_content || flow_depth > 0 ||
+          (directive != "%YAML:1.0" && directive != "%YAML 1.0")) {
+        Fail(path, "line " + std::to_string(line_number) + ": '" + directive.substr(0, 40) +
+                       "' is not the %YAML:1.0 directive at the top of the file");
+      }
+    }
     const bool content = col != std::string::npos && line[col] != '#' && line[col] != '\r' &&
                          line[col] != '%' && line.compare(col, 3, "---") != 0 &&
                          line.compare(col, 3, "...") != 0;
+    if (content && flow_depth == 0) {
+      // A line left of the document's first one ends the document for a
+      // YAML reader; OpenCV's loops on it.
+      if (!seen_content) {
+        root_column = col;
+        root_line = line_number;
+      } else if (col < root_column) {
+        Fail(path, "line " + std::to_string(line_number) + ": indented less than line " +
+                       std::to_string(root_line) + ", the document's first");
+      }
+    }
+    if (content) seen_content = true;
     if (content && flow_depth == 0) {
       while (!indents.empty() && indents.back() > col) indents.pop_back();
       if (indents.empty() || indents.back() < col) indents.push_back(col);
@@ -170,13 +201,27 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
         quote = c;
       } else if (c == '[' || c == '{') {
         ++flow_depth;
+        brackets += c;
+        bracket_lines.push_back(line_number);
         if (static_cast<int>(indents.size()) + flow_depth > kMaxNestingDepth) too_deep();
       } else if (c == ']' || c == '}') {
-        flow_depth = std::max(0, flow_depth - 1);
+        const char opener = c == ']' ? '[' : '{';
+        if (brackets.empty() || brackets.back() != opener) {
+          Fail(path, "line " + std::to_string(line_number) + ": a '" + std::string(1, c) +
+                         "' that closes no '" + std::string(1, opener) + "'");
+        }
+        brackets.pop_back();
+        bracket_lines.pop_back();
+        flow_depth = static_cast<int>(brackets.size());
       } else if (c != ' ' && c != '\t' && c != ',' && c != '\r') {
         size_t stop = line.find_first_of(" \t,[]{}\r", i);
         if (stop == std::string::npos) stop = line.size();
         const std::string token = line.substr(i, stop - i);
+        if (token[0] == '!' && token != "!!opencv-matrix") {
+          Fail(path, "line " + std::to_string(line_number) + ": the YAML tag '" +
+                         token.substr(0, 40) +
+                         "' is not one a camera file uses (matrices are !!opencv-matrix)");
+        }
         if (flow_depth == 0 && (token == "-" || token.back() == ':') &&
             static_cast<int>(indents.size()) + ++line_depth > kMaxNestingDepth) {
           too_deep();
@@ -190,6 +235,10 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
       ++i;
     }
     if (end < text.size()) out += '\n';
+  }
+  if (!brackets.empty()) {
+    Fail(path, "line " + std::to_string(bracket_lines.back()) + ": a '" +
+                   std::string(1, brackets.back()) + "' that is never closed");
   }
   return out;
 }
@@ -465,6 +514,37 @@ std::string ReadString(const cv::FileNode& node, const std::string& key) {
 
 // A rows x cols matrix: an opencv-matrix of that shape, or a flat sequence of
 // rows * cols numbers (row-major). A vector (cols == 1) may also be 1 x rows.
+// An opencv-matrix map checked before cv::read, which allocates rows x cols
+// as the file says (a lying "rows: [...]" or "<cols>*</cols>" asked for tens
+// of gigabytes): integer rows and cols of at most kMaxMatrixSide, a
+// one-channel dt, and a data sequence of exactly rows x cols numbers.
+constexpr int kMaxMatrixSide = 16;
+void CheckMatrixNode(const cv::FileNode& node, const std::string& key) {
+  const cv::FileNode rows = node["rows"];
+  const cv::FileNode cols = node["cols"];
+  const cv::FileNode dt = node["dt"];
+  const cv::FileNode data = node["data"];
+  if (!rows.isInt() || !cols.isInt()) {
+    throw NodeError(key + ": an opencv-matrix needs integer rows and cols");
+  }
+  const int r = static_cast<int>(rows);
+  const int c = static_cast<int>(cols);
+  if (r < 0 || c < 0 || r > kMaxMatrixSide || c > kMaxMatrixSide) {
+    throw NodeError(key + ": a " + std::to_string(r) + "x" + std::to_string(c) +
+                    " opencv-matrix; a camera's matrices are at most " +
+                    std::to_string(kMaxMatrixSide) + " a side");
+  }
+  const std::string type = dt.isString() ? static_cast<std::string>(dt) : std::string();
+  if (type.size() != 1 || std::string("ucwsifd").find(type[0]) == std::string::npos) {
+    throw NodeError(key + ": an opencv-matrix needs a one-channel dt (u, c, w, s, i, f or d)");
+  }
+  if (!data.isSeq() || static_cast<int>(data.size()) != r * c) {
+    throw NodeError(key + ": an opencv-matrix of " + std::to_string(r) + "x" +
+                    std::to_string(c) + " needs a data sequence of " + std::to_string(r * c) +
+                    " numbers");
+  }
+}
+
 Eigen::MatrixXd ReadMatrix(const cv::FileNode& node, const std::string& key, int rows,
                            int cols) {
   const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
@@ -483,6 +563,7 @@ Eigen::MatrixXd ReadMatrix(const cv::FileNode& node, const std::string& key, int
   if (!node.isMap()) {
     throw NodeError(key + ": not a matrix (an opencv-matrix or a sequence of numbers)");
   }
+  CheckMatrixNode(node, key);
   cv::Mat mat;
   cv::read(node, mat);
   if (mat.empty() && rows * cols > 0) {
@@ -526,6 +607,7 @@ std::vector<double> ReadDistortion(const cv::FileNode& node) {
   if (!node.isMap()) {
     throw NodeError("distortion: not a sequence of numbers or an opencv-matrix");
   }
+  CheckMatrixNode(node, "distortion");
   cv::Mat mat;
   cv::read(node, mat);
   if (mat.empty()) return distortion;
