@@ -122,6 +122,19 @@ TEST(CameraFileLimits, EmptyBinaryAndMalformedFilesSayWhatIsWrong) {
       "      data: [ 1 ]\n");
   ExpectHas(ErrorOf([&] { ReadCameraSet(huge_matrix); }),
             {"K: an opencv-matrix needs integer rows and cols"});
+  const std::string mid_token_tag = Write(
+      dir / "midtag.yaml", "%YAML:1.0\ncameras:\n  - image: ight:!!binary K: [500, 0]\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(mid_token_tag); }),
+            {"line 3: the YAML tag 'ight:!!binary' is not one a camera file uses"});
+  // XML that stops inside a tag (OpenCV's parser read past the end).
+  const std::string cut_xml = Write(
+      dir / "cut.xml", "<?xml version=\"1.0\"?>\n<opencv_storage>\n<cameras>\n  <_>\n    <R type_id=");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(cut_xml); }),
+            {cut_xml + ": line 5: a malformed attribute in <R>"});
+  const std::string unclosed_xml = Write(
+      dir / "open.xml", "<?xml version=\"1.0\"?>\n<opencv_storage>\n<cameras>\n</opencv_storage>\n");
+  ExpectHas(ErrorOf([&] { ReadCameraSet(unclosed_xml); }),
+            {"line 4: </opencv_storage> closes <cameras>"});
   const std::string big_matrix = Write(
       dir / "big.yaml",
       "%YAML:1.0\nschema_version: 1\ncameras:\n  - name: c\n    width: 640\n    height: 480\n"

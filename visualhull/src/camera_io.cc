@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -217,7 +218,7 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
         size_t stop = line.find_first_of(" \t,[]{}\r", i);
         if (stop == std::string::npos) stop = line.size();
         const std::string token = line.substr(i, stop - i);
-        if (token[0] == '!' && token != "!!opencv-matrix") {
+        if (token.find('!') != std::string::npos && token != "!!opencv-matrix") {
           Fail(path, "line " + std::to_string(line_number) + ": the YAML tag '" +
                          token.substr(0, 40) +
                          "' is not one a camera file uses (matrices are !!opencv-matrix)");
@@ -246,24 +247,115 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
 // Checks the element nesting of XML text (at most kMaxNestingDepth) before
 // OpenCV parses it.
 void CheckXmlDepth(const std::string& path, const std::string& text) {
-  int depth = 0;
+  // Also well-formed, as far as a camera file needs (OpenCV's XML parser
+  // read past the end of a file that stopped inside a tag, found by
+  // fuzzing): declarations and comments closed, tags closed and matched,
+  // attribute values quoted, one root element, entities known.
+  std::vector<std::string> open;  // element names, innermost last
   int line_number = 1;
-  for (size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '\n') ++line_number;
-    if (text[i] != '<' || i + 1 >= text.size()) continue;
-    const char next = text[i + 1];
-    if (next == '?' || next == '!') continue;
-    if (next == '/') {
-      depth = std::max(0, depth - 1);
+  bool had_root = false;
+  const auto fail = [&](const std::string& problem) {
+    Fail(path, "line " + std::to_string(line_number) + ": " + problem);
+  };
+  const auto is_name = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' ||
+           c == '.' || c == ':';
+  };
+  size_t i = 0;
+  const auto skip_to = [&](const std::string& end, const std::string& what) {
+    const size_t at = text.find(end, i);
+    if (at == std::string::npos) fail(what + " that is never closed");
+    line_number += static_cast<int>(std::count(text.begin() + static_cast<long>(i),
+                                               text.begin() + static_cast<long>(at), '\n'));
+    i = at + end.size();
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line_number;
+      ++i;
       continue;
     }
-    const size_t close = text.find('>', i);
-    if (close != std::string::npos && close > i && text[close - 1] == '/') continue;
-    if (++depth > kMaxNestingDepth) {
-      Fail(path, "line " + std::to_string(line_number) + ": nested more than " +
-                     std::to_string(kMaxNestingDepth) + " levels deep");
+    if (c == '&') {
+      static const char* const kEntities[] = {"&lt;", "&gt;", "&amp;", "&quot;", "&apos;"};
+      bool known = false;
+      for (const char* entity : kEntities) known = known || text.compare(i, std::strlen(entity), entity) == 0;
+      if (!known) fail("an '&' that is not one of &lt; &gt; &amp; &quot; &apos;");
+      ++i;
+      continue;
+    }
+    if (c != '<') {
+      if (open.empty() && c != ' ' && c != '\t' && c != '\r') fail("text outside the root element");
+      ++i;
+      continue;
+    }
+    if (text.compare(i, 4, "<!--") == 0) {
+      i += 4;
+      skip_to("-->", "a comment");
+      continue;
+    }
+    if (text.compare(i, 2, "<?") == 0) {
+      i += 2;
+      skip_to("?>", "a declaration");
+      continue;
+    }
+    ++i;
+    const bool closing = i < text.size() && text[i] == '/';
+    if (closing) ++i;
+    const size_t name_start = i;
+    while (i < text.size() && is_name(text[i])) ++i;
+    const std::string name = text.substr(name_start, i - name_start);
+    if (name.empty()) fail("a '<' that starts no element");
+    bool empty_element = false;
+    for (;;) {  // attributes, then '>' or '/>'
+      while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i])) != 0) {
+        line_number += text[i] == '\n';
+        ++i;
+      }
+      if (i >= text.size()) fail("the tag <" + name.substr(0, 40) + " is never closed");
+      if (text[i] == '>') {
+        ++i;
+        break;
+      }
+      if (!closing && text.compare(i, 2, "/>") == 0) {
+        i += 2;
+        empty_element = true;
+        break;
+      }
+      if (closing) fail("</" + name.substr(0, 40) + " with more than a name");
+      const size_t attribute = i;
+      while (i < text.size() && is_name(text[i])) ++i;
+      if (i == attribute || i >= text.size() || text[i] != '=' || i + 1 >= text.size() ||
+          (text[i + 1] != '"' && text[i + 1] != '\'')) {
+        fail("a malformed attribute in <" + name.substr(0, 40) + "> (name=\"value\")");
+      }
+      const char quote = text[i + 1];
+      const size_t end = text.find(quote, i + 2);
+      if (end == std::string::npos || text.find('<', i + 2) < end) {
+        fail("an attribute value in <" + name.substr(0, 40) + "> that is never closed");
+      }
+      i = end + 1;
+    }
+    if (closing) {
+      if (open.empty() || open.back() != name) {
+        fail("</" + name.substr(0, 40) + "> closes " +
+             (open.empty() ? std::string("no element") : "<" + open.back().substr(0, 40) + ">"));
+      }
+      open.pop_back();
+      continue;
+    }
+    if (open.empty()) {
+      if (had_root) fail("a second root element <" + name.substr(0, 40) + ">");
+      had_root = true;
+    }
+    if (empty_element) continue;
+    open.push_back(name);
+    if (static_cast<int>(open.size()) > kMaxNestingDepth) {
+      fail("nested more than " + std::to_string(kMaxNestingDepth) + " levels deep");
     }
   }
+  if (!open.empty()) fail("<" + open.back().substr(0, 40) + "> is never closed");
+  if (!had_root) fail("no root element");
 }
 
 // OpenCV's description of a parse error without its source location or
