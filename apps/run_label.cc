@@ -408,6 +408,11 @@ int RunSequenceFrame(const std::string& dir, const std::string& frame,
                      int memory_limit_mib) {
   // The worker dies with its sequence (kill -9 of the sequence stops it).
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer reserves terabytes of address space: a limit on it
+  // would stop every worker at start (sanitizer builds are for tests).
+  memory_limit_mib = 0;
+#endif
   if (memory_limit_mib > 0) {
     struct rlimit limit;
     limit.rlim_cur = limit.rlim_max = static_cast<rlim_t>(memory_limit_mib) << 20;

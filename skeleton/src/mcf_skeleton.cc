@@ -332,9 +332,12 @@ std::size_t poseinit::mcf_internal::Skeletonization::collapse_short_edges() {
   // collapses, and so the skeleton, then depended on where the allocator had
   // put the meso-skeleton's halfedges, which depends on everything the process
   // (and its other threads) allocated before: the same hull gave a different
-  // skeleton on every run of `label`. Here an edge is keyed by the rank of its
-  // first halfedge in the mesh's halfedge list, which is the same on every run
-  // (the list keeps insertion order); otherwise the steps are CGAL's.
+  // skeleton on every run of `label`. Here the shortest edge is collapsed
+  // first (its length when it was queued), ties broken by the rank of the
+  // edge's first halfedge in the mesh's halfedge list, which is the same on
+  // every run (the list keeps insertion order); otherwise the steps are
+  // CGAL's. (Rank order alone labelled seeds 1-800 as well, 95.4 against
+  // 95.2%, but broke the hands-on-hips subject's skeleton.)
   std::vector<halfedge_descriptor> by_rank;
   by_rank.reserve(num_halfedges(m_tmesh));
   auto number_halfedges = [&] {
@@ -352,21 +355,42 @@ std::size_t poseinit::mcf_internal::Skeletonization::collapse_short_edges() {
   };
   auto edge_at = [&](std::size_t k) { return edge(by_rank[k], m_tmesh); };
 
+  // A queue of (squared length when queued, key).
+  struct Queue {
+    std::set<std::pair<double, std::size_t>> order;
+    std::vector<double> queued_as;  // per key; NaN when not queued
+    void Insert(std::size_t k, double length2) {
+      if (!std::isnan(queued_as[k])) order.erase({queued_as[k], k});
+      queued_as[k] = length2;
+      order.insert({length2, k});
+    }
+    void Erase(std::size_t k) {
+      if (std::isnan(queued_as[k])) return;
+      order.erase({queued_as[k], k});
+      queued_as[k] = std::numeric_limits<double>::quiet_NaN();
+    }
+  };
+  auto length2 = [&](halfedge_descriptor h) {
+    return m_traits.compute_squared_distance_3_object()(
+        get(vertex_point, m_tmesh, source(h, m_tmesh)), get(vertex_point, m_tmesh, target(h, m_tmesh)));
+  };
+  Queue edges_to_collapse, non_topologically_valid_collapses;
+  edges_to_collapse.queued_as.assign(by_rank.size(), std::numeric_limits<double>::quiet_NaN());
+  non_topologically_valid_collapses.queued_as = edges_to_collapse.queued_as;
+  auto queue = [&](Queue& q, halfedge_descriptor h) { q.Insert(key(h), length2(h)); };
   std::size_t cnt = 0, prev_cnt = 0;
-  std::set<std::size_t> edges_to_collapse, non_topologically_valid_collapses;
   for (edge_descriptor ed : edges(m_tmesh)) {
-    if (edge_should_be_collapsed(ed)) edges_to_collapse.insert(key(halfedge(ed, m_tmesh)));
+    if (edge_should_be_collapsed(ed)) queue(edges_to_collapse, halfedge(ed, m_tmesh));
   }
   do {
     prev_cnt = cnt;
-    while (!edges_to_collapse.empty()) {
-      const std::size_t k = *edges_to_collapse.begin();
-      edges_to_collapse.erase(edges_to_collapse.begin());
+    while (!edges_to_collapse.order.empty()) {
+      const std::size_t k = edges_to_collapse.order.begin()->second;
+      edges_to_collapse.Erase(k);
       const edge_descriptor ed = edge_at(k);
-      // Skip an edge that became long enough.
       if (!edge_should_be_collapsed(ed)) continue;
       if (!Euler::does_satisfy_link_condition(ed, m_tmesh)) {
-        non_topologically_valid_collapses.insert(k);
+        queue(non_topologically_valid_collapses, halfedge(ed, m_tmesh));
         continue;
       }
       const halfedge_descriptor h = halfedge(ed, m_tmesh);
@@ -374,16 +398,13 @@ std::size_t poseinit::mcf_internal::Skeletonization::collapse_short_edges() {
       const vertex_descriptor vj = target(h, m_tmesh);
       const Point p = m_traits.construct_midpoint_3_object()(get(vertex_point, m_tmesh, vi),
                                                              get(vertex_point, m_tmesh, vj));
-      // The edges that the collapse removes with this one.
       const std::size_t removed_a = key(prev(h, m_tmesh));
       const std::size_t removed_b = key(prev(opposite(h, m_tmesh), m_tmesh));
-      edges_to_collapse.erase(removed_a);
-      edges_to_collapse.erase(removed_b);
-      non_topologically_valid_collapses.erase(k);
-      non_topologically_valid_collapses.erase(removed_a);
-      non_topologically_valid_collapses.erase(removed_b);
-
-      // The mesh is closed: the target of h is the vertex kept.
+      edges_to_collapse.Erase(removed_a);
+      edges_to_collapse.Erase(removed_b);
+      non_topologically_valid_collapses.Erase(k);
+      non_topologically_valid_collapses.Erase(removed_a);
+      non_topologically_valid_collapses.Erase(removed_b);
       put(m_tmesh_point_pmap, vj, p);
       std::vector<Input_vertex_descriptor>& vec_kept = vj->vertices;
       std::vector<Input_vertex_descriptor>& vec_removed = vi->vertices;
@@ -392,13 +413,13 @@ std::size_t poseinit::mcf_internal::Skeletonization::collapse_short_edges() {
       update_pole(vi, vj);
       const vertex_descriptor v = Euler::collapse_edge(ed, m_tmesh);
       for (edge_descriptor oed : out_edges(v, m_tmesh)) {
-        if (edge_should_be_collapsed(oed)) edges_to_collapse.insert(key(halfedge(oed, m_tmesh)));
+        if (edge_should_be_collapsed(oed)) queue(edges_to_collapse, halfedge(oed, m_tmesh));
       }
       ++cnt;
     }
     if (prev_cnt == cnt) break;
-    edges_to_collapse.swap(non_topologically_valid_collapses);
-  } while (!edges_to_collapse.empty());
+    std::swap(edges_to_collapse, non_topologically_valid_collapses);
+  } while (!edges_to_collapse.order.empty());
   // Halfedge ids back to their ranks, without the removed ones, as the
   // flow's next steps expect them.
   number_halfedges();
