@@ -1,10 +1,15 @@
 // Copyright poseinit authors.
 #include "poseinit/visualhull/camera_io.h"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +20,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "poseinit/core/file_write.h"
@@ -739,6 +745,46 @@ Camera ReadYamlCamera(const cv::FileNode& node) {
   return camera;
 }
 
+// OpenCV's YAML and XML parsers hang or crash on some malformed text that
+// the checks above let through (fuzzing keeps finding new ones), so the text
+// is parsed once in a child process first, with a time limit: a child that
+// does not finish or dies of a signal is this file's error, not the
+// process's. A child that finishes (parsed, or threw) lets the parse run
+// here, which gives the same result or message.
+constexpr int kParseSeconds = 5;
+void CheckOpenCvParses(const std::string& path, const std::string& text, int flags) {
+  const pid_t child = ::fork();
+  if (child < 0) return;  // no child to spare: parse here as before
+  if (child == 0) {
+    int status = 0;
+    try {
+      cv::FileStorage storage(text, flags);
+    } catch (...) {
+      status = 1;
+    }
+    ::_exit(status);
+  }
+  int status = 0;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(kParseSeconds);
+  for (;;) {
+    const pid_t done = ::waitpid(child, &status, WNOHANG);
+    if (done == child) break;
+    if (done < 0 && errno != EINTR) return;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(child, SIGKILL);
+      ::waitpid(child, &status, 0);
+      Fail(path, "malformed camera file: OpenCV's parser did not finish in " +
+                     std::to_string(kParseSeconds) + " s on it (check the file's syntax)");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (WIFSIGNALED(status)) {
+    Fail(path, "malformed camera file: OpenCV's parser crashed on it (signal " +
+                   std::to_string(WTERMSIG(status)) + "; check the file's syntax)");
+  }
+}
+
 CameraSet ReadYaml(const std::string& path) {
   const std::string text = ReadCameraText(path);
   const size_t first = text.find_first_not_of(" \t\r\n");
@@ -755,10 +801,12 @@ CameraSet ReadYaml(const std::string& path) {
                      ? 1
                      : 0;
   }
+  const int flags = cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                    (xml ? cv::FileStorage::FORMAT_XML : cv::FileStorage::FORMAT_YAML);
+  CheckOpenCvParses(path, parsed, flags);
   cv::FileStorage storage;
   try {
-    storage.open(parsed, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                             (xml ? cv::FileStorage::FORMAT_XML : cv::FileStorage::FORMAT_YAML));
+    storage.open(parsed, flags);
   } catch (const cv::Exception& e) {
     Fail(path, ParseProblem(e, line_shift));
   }
