@@ -23,6 +23,17 @@ std::string OneLineFailure(const CLI::App* app, const CLI::Error& error) {
   return app->get_name() + ": error: " + error.what() + "\n";
 }
 
+void AddMeshReadOptions(CLI::App* app, MeshReadOptions* options) {
+  app->add_option("--max-mesh-vertices", options->max_vertices,
+                  "most vertices of the mesh read; a file declaring more is refused")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{3}, int64_t{2147483647}));
+  app->add_option("--max-mesh-faces", options->max_faces,
+                  "most triangles of the mesh read (polygons triangulated)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
+}
+
 void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull) {
   app->add_option("--fill-holes", hull->fill_holes_area,
                   "fill holes of at most this many pixels in each silhouette (background "

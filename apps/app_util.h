@@ -8,6 +8,7 @@
 
 #include "poseinit/core/weighted_tree.h"
 #include "poseinit/visualhull/hull.h"
+#include "poseinit/visualhull/mesh_io.h"
 
 namespace poseinit {
 
@@ -40,6 +41,10 @@ void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull);
 /// AddSilhouetteNoiseOptions, --hull-offset and --hull-noisy-offset (label,
 /// label-mesh, evaluate).
 void AddLabelHullOptions(CLI::App* app, HullOptions* hull);
+
+/// --max-mesh-vertices and --max-mesh-faces (skeleton, render, label-mesh):
+/// the mesh readers' size limits.
+void AddMeshReadOptions(CLI::App* app, MeshReadOptions* options);
 
 /// Writes `text` to `path` ("-" for stdout), every write checked; throws
 /// "PATH: cannot write: <reason>" (WriteFileBytes) when it fails.

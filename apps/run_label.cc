@@ -555,14 +555,7 @@ int RunLabelMesh(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   MeshReadOptions mesh_read;
-  app.add_option("--max-mesh-vertices", mesh_read.max_vertices,
-                 "most vertices of the mesh read; a file declaring more is refused")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{3}, int64_t{2147483647}));
-  app.add_option("--max-mesh-faces", mesh_read.max_faces,
-                 "most triangles of the mesh read (polygons triangulated)")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
+  AddMeshReadOptions(&app, &mesh_read);
   app.add_flag("--via-silhouettes", via_silhouettes,
                "render the mesh from a camera ring and label through the visual hull");
   app.add_option("--views", views, "cameras of the ring (overlays and --via-silhouettes)")

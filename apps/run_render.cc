@@ -60,14 +60,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--out", out_dir, "folder of the silhouettes (created if missing)")
       ->required();
   MeshReadOptions mesh_read;
-  app.add_option("--max-mesh-vertices", mesh_read.max_vertices,
-                 "most vertices of the mesh read; a file declaring more is refused")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{3}, int64_t{2147483647}));
-  app.add_option("--max-mesh-faces", mesh_read.max_faces,
-                 "most triangles of the mesh read (polygons triangulated)")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
+  AddMeshReadOptions(&app, &mesh_read);
   app.add_option("--camera-file", camera_file,
                  "name of the camera set written into OUT (.yaml, .yml or .xml)")
       ->capture_default_str();

@@ -56,14 +56,7 @@ int RunSkeleton(int argc, char** argv) {
   app.add_option("--out", out_path, "the data tree JSON to write ('-': stdout)")
       ->required();
   MeshReadOptions mesh_read;
-  app.add_option("--max-mesh-vertices", mesh_read.max_vertices,
-                 "most vertices of the mesh read; a file declaring more is refused")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{3}, int64_t{2147483647}));
-  app.add_option("--max-mesh-faces", mesh_read.max_faces,
-                 "most triangles of the mesh read (polygons triangulated)")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
+  AddMeshReadOptions(&app, &mesh_read);
   app.add_option("--ply", ply_path,
                  "also write the skeleton as PLY (vertices and edges; red leaves, "
                  "blue junctions)");
