@@ -390,6 +390,13 @@ TEST(MeshLimits, LyingHeadersFailAtOnceNamingTheCounts) {
                                  "property list uchar int vertex_indices\n";
   const std::string no_end = Write(dir / "no_end.ply", ply_header + tri + "3 0 1 2\n");
   ExpectHas(ErrorOf([&] { ReadMesh(no_end); }), {no_end + ": header line 9: not a PLY header line ('0 0 0')"});
+  // A list count past int64's range (its message once converted it to an
+  // integer: undefined behaviour, found by fuzzing).
+  const std::string huge_list = Write(
+      dir / "huge_list.ply",
+      ply_header + "end_header\n" + tri + "38888888888888888888888888888 2 7 6\n");
+  ExpectHas(ErrorOf([&] { ReadMesh(huge_list); }),
+            {huge_list + ": ", "a list of 3.88889e+28 entries, more than the file holds"});
   const std::string no_end_at_all = Write(dir / "cut.ply", ply_header);
   ExpectHas(ErrorOf([&] { ReadMesh(no_end_at_all); }), {no_end_at_all + ": the header has no end_header"});
   const std::string garbage = Write(dir / "garbage.ply", "ply\nformat ascii 1.0\n\x01\x02 junk\nend_header\n");

@@ -808,8 +808,15 @@ TriangleMesh ReadPly(const std::string& path, std::istream& in, uintmax_t file_s
         const double most = ascii ? static_cast<double>(tokens.size() - next_token)
                                   : static_cast<double>(remaining) / property.size;
         if (!(count >= 0) || count > most) {
-          ReadFail(path, at + "a list of " + std::to_string(static_cast<int64_t>(count)) +
-                             " entries, more than the file holds");
+          // (a count past int64's range or NaN is printed as a real: the
+          // conversion would be undefined; found by fuzzing)
+          std::ostringstream shown;
+          if (std::abs(count) < 9e18) {
+            shown << static_cast<int64_t>(count);
+          } else {
+            shown << count;
+          }
+          ReadFail(path, at + "a list of " + shown.str() + " entries, more than the file holds");
         }
         const bool keep = static_cast<int>(p) == face_list;
         for (int64_t k = 0; k < static_cast<int64_t>(count); ++k) {
