@@ -31,6 +31,9 @@ inline std::string Slurp(const std::filesystem::path& path) {
   return buffer.str();
 }
 
+/// A path in single quotes, for a shell command line.
+inline std::string Quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+
 /// Base fixture: dir_ is a fresh folder per test, removed afterwards.
 class CliFixture : public ::testing::Test {
  protected:
@@ -62,6 +65,19 @@ class CliFixture : public ::testing::Test {
     result.out = Slurp(out);
     result.err = Slurp(err);
     return result;
+  }
+
+  /// synth POSE into dir_/NAME/subject, rendered by an 8-camera ring
+  /// (dir_/NAME/rig.yaml) into dir_/NAME/views; returns dir_/NAME.
+  std::filesystem::path MakeViews(const std::string& pose, const std::string& name) {
+    const std::filesystem::path base = dir_ / name;
+    EXPECT_EQ(Run("synth --pose " + pose + " --out " + Quoted(base / "subject")).exit_code, 0);
+    EXPECT_EQ(Run("rig --cameras 8 --out " + Quoted(base / "rig.yaml")).exit_code, 0);
+    const RunResult render = Run("render " + Quoted(base / "subject" / "subject.ply") +
+                                 " --cameras " + Quoted(base / "rig.yaml") + " --out " +
+                                 Quoted(base / "views"));
+    EXPECT_EQ(render.exit_code, 0) << render.err;
+    return base;
   }
 
   /// A failed run: non-zero exit (not a crash), exactly one line on stderr

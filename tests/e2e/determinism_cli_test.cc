@@ -19,10 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using testing_cli::Quoted;
 using testing_cli::RunResult;
 using testing_cli::Slurp;
-
-std::string Quoted(const fs::path& path) { return "'" + path.string() + "'"; }
 
 // A JSON output without its timings (labels.json's "timings_ms", the
 // skeleton tree's "timings"): the one part that may differ.

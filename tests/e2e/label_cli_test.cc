@@ -16,10 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using testing_cli::Quoted;
 using testing_cli::RunResult;
 using testing_cli::Slurp;
-
-std::string Quoted(const fs::path& path) { return "'" + path.string() + "'"; }
 
 double Distance(const nlohmann::json& a, const nlohmann::json& b) {
   double sum = 0;
@@ -32,19 +31,6 @@ double Distance(const nlohmann::json& a, const nlohmann::json& b) {
 
 class LabelCliTest : public testing_cli::CliFixture {
  protected:
-  // synth POSE into dir_/NAME/subject, rendered by an 8-camera ring into
-  // dir_/NAME/views.
-  fs::path MakeViews(const std::string& pose, const std::string& name) {
-    const fs::path base = dir_ / name;
-    EXPECT_EQ(Run("synth --pose " + pose + " --out " + Quoted(base / "subject")).exit_code, 0);
-    EXPECT_EQ(Run("rig --cameras 8 --out " + Quoted(base / "rig.yaml")).exit_code, 0);
-    const RunResult render = Run("render " + Quoted(base / "subject" / "subject.ply") +
-                                 " --cameras " + Quoted(base / "rig.yaml") + " --out " +
-                                 Quoted(base / "views"));
-    EXPECT_EQ(render.exit_code, 0) << render.err;
-    return base;
-  }
-
   // Every extremity of labels.json within 0.1 of the height of the true tip
   // or of the segment from its base joint to its tip (the scoring rule's
   // distance, here simplified to the two ends and the centre), same side.

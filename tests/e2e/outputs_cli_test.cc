@@ -33,10 +33,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using testing_cli::Quoted;
 using testing_cli::RunResult;
 using testing_cli::Slurp;
-
-std::string Quoted(const fs::path& path) { return "'" + path.string() + "'"; }
 
 // 64-bit FNV-1a of a file, as 16 hex digits: the test's own, to check the
 // hashes labels.json records.
@@ -130,18 +129,6 @@ int Wait(pid_t pid) {
 
 class OutputsCliTest : public testing_cli::CliFixture {
  protected:
-  // synth POSE rendered by an 8-camera ring into dir_/NAME/views.
-  fs::path MakeViews(const std::string& pose, const std::string& name) {
-    const fs::path base = dir_ / name;
-    EXPECT_EQ(Run("synth --pose " + pose + " --out " + Quoted(base / "subject")).exit_code, 0);
-    EXPECT_EQ(Run("rig --cameras 8 --out " + Quoted(base / "rig.yaml")).exit_code, 0);
-    const RunResult render = Run("render " + Quoted(base / "subject" / "subject.ply") +
-                                 " --cameras " + Quoted(base / "rig.yaml") + " --out " +
-                                 Quoted(base / "views"));
-    EXPECT_EQ(render.exit_code, 0) << render.err;
-    return base / "views";
-  }
-
   // Runs "poseinit ARGS" through sh with its stdout to /dev/full.
   RunResult RunToFullStdout(const std::string& args) {
     const fs::path err = dir_ / "stderr.txt";
@@ -156,7 +143,7 @@ class OutputsCliTest : public testing_cli::CliFixture {
 };
 
 TEST_F(OutputsCliTest, FullDiskIsOneErrorLineNamingThePath) {
-  const fs::path views = MakeViews("standing", "a");
+  const fs::path views = MakeViews("standing", "a") / "views";
   const fs::path out = dir_ / "out";
   fs::create_directories(out);
   fs::create_symlink("/dev/full", out / "hull.ply");
@@ -194,7 +181,7 @@ TEST_F(OutputsCliTest, FullDiskIsOneErrorLineNamingThePath) {
 }
 
 TEST_F(OutputsCliTest, LabelOnAFullDiskFailsAndKeepsTheOldResult) {
-  const fs::path views = MakeViews("standing", "a");
+  const fs::path views = MakeViews("standing", "a") / "views";
   const fs::path out = dir_ / "r";
   ASSERT_EQ(Run("label " + Quoted(views) + " --out " + Quoted(out)).exit_code, 0);
   std::string why;
@@ -223,7 +210,7 @@ TEST_F(OutputsCliTest, LabelOnAFullDiskFailsAndKeepsTheOldResult) {
 }
 
 TEST_F(OutputsCliTest, SecondRunIntoAFolderBeingWrittenIsRefused) {
-  const fs::path views = MakeViews("standing", "a");
+  const fs::path views = MakeViews("standing", "a") / "views";
   const fs::path out = dir_ / "r";
   fs::create_directories(out);
   // This test holds the folder's lock as a running poseinit would.
@@ -260,7 +247,7 @@ TEST_F(OutputsCliTest, SecondRunIntoAFolderBeingWrittenIsRefused) {
 }
 
 TEST_F(OutputsCliTest, KilledLabelLeavesTheOldResultOrTheNewNeverAMix) {
-  const fs::path views = MakeViews("tpose", "a");
+  const fs::path views = MakeViews("tpose", "a") / "views";
   const fs::path out = dir_ / "r";
   // Two results that differ in every file: resolution 64 with overlays and
   // resolution 48 without (whose commit also removes the overlays).
@@ -318,7 +305,7 @@ class SequenceCliTest : public OutputsCliTest {
  protected:
   // Four frames (one rendered subject, copied) in dir_/seq.
   fs::path MakeSequence() {
-    const fs::path views = MakeViews("standing", "a");
+    const fs::path views = MakeViews("standing", "a") / "views";
     const fs::path sequence = dir_ / "seq";
     for (const char* frame : {"frame_0001", "frame_0002", "frame_0003", "frame_0004"}) {
       fs::create_directories(sequence);
@@ -420,7 +407,7 @@ TEST_F(SequenceCliTest, KilledSequenceKeepsItsFinishedFrames) {
 }
 
 TEST_F(OutputsCliTest, InspectNamesTheKeyOfAWrongType) {
-  const fs::path views = MakeViews("standing", "a");
+  const fs::path views = MakeViews("standing", "a") / "views";
   ASSERT_EQ(Run("label " + Quoted(views) + " --no-overlays --out " + Quoted(dir_ / "r")).exit_code,
             0);
   nlohmann::json labels = nlohmann::json::parse(Slurp(dir_ / "r" / "labels.json"));
