@@ -43,6 +43,8 @@ if(POSEINIT_FUZZ)
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   find_package(OpenMesh CONFIG REQUIRED)
   find_package(Threads REQUIRED)
+  find_package(tomlplusplus 3 REQUIRED)
+  find_package(TinyGLTF REQUIRED)
   add_subdirectory(visualhull)
   add_subdirectory(tests/fuzz)
   return()
@@ -54,6 +56,9 @@ if(NOT POSEINIT_CORE_ONLY)
   # CONFIG: without it, a FindOpenMesh module (CGAL's) may be picked up.
   find_package(OpenMesh CONFIG REQUIRED)
   find_package(Threads REQUIRED)
+  # Camera TOML (anipose / Pose2Sim) and glTF meshes.
+  find_package(tomlplusplus 3 REQUIRED)
+  find_package(TinyGLTF REQUIRED)
   # Header-only CGAL; only skeleton/src/mcf_skeleton.cc includes it.
   find_package(CGAL 5.5 REQUIRED)
   include(CGAL_Eigen3_support)  # CGAL::Eigen3_support, the MCF solver needs it

@@ -4,6 +4,9 @@ add_executable(poseinit
   run_align.cc
   run_bench.cc
   run_body.cc
+  run_cameras.cc
+  run_cameras_check.cc
+  run_cameras_convert.cc
   run_evaluate.cc
   run_hull.cc
   run_label.cc

@@ -10,6 +10,9 @@ namespace poseinit {
 int RunAlign(int argc, char** argv);
 int RunBody(int argc, char** argv);
 int RunBench(int argc, char** argv);
+int RunCameras(int argc, char** argv);
+int RunCamerasCheck(int argc, char** argv);
+int RunCamerasConvert(int argc, char** argv);
 int RunEvaluate(int argc, char** argv);
 int RunHull(int argc, char** argv);
 int RunInspect(int argc, char** argv);

@@ -37,6 +37,8 @@ const std::vector<Command>& Commands() {
        "write the 7-vertex body model as tree JSON"},
       {"synth", &poseinit::RunSynth,
        "generate a synthetic human mesh in a pose, with ground truth"},
+      {"cameras", &poseinit::RunCameras,
+       "camera files: convert any format poseinit reads to its YAML; check a set"},
       {"rig", &poseinit::RunRig, "write a ring of cameras (camera set YAML)"},
       {"render", &poseinit::RunRender,
        "render a mesh's silhouettes through a camera set"},

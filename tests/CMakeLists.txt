@@ -14,12 +14,16 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
 if(NOT POSEINIT_CORE_ONLY)
   add_executable(visualhull_tests
+    visualhull/camera_check_test.cc
+    visualhull/camera_formats_test.cc
     visualhull/camera_test.cc
+    visualhull/gltf_test.cc
     visualhull/hull_test.cc
     visualhull/input_limits_test.cc
     visualhull/mesh_test.cc
     visualhull/render_test.cc
     visualhull/rig_test.cc
+    visualhull/silhouette_set_test.cc
     visualhull/surface_test.cc
     visualhull/synthetic_human_test.cc
   )
@@ -116,4 +120,47 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
   add_dependencies(skeleton_cli_tests poseinit)
   gtest_discover_tests(skeleton_cli_tests DISCOVERY_TIMEOUT 60)
+  add_executable(camera_formats_cli_tests e2e/camera_formats_cli_test.cc)
+  target_link_libraries(camera_formats_cli_tests PRIVATE nlohmann_json::nlohmann_json
+    ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(camera_formats_cli_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(camera_formats_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(camera_formats_cli_tests poseinit)
+  gtest_discover_tests(camera_formats_cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(real_inputs_cli_tests e2e/real_inputs_cli_test.cc)
+  target_link_libraries(real_inputs_cli_tests PRIVATE nlohmann_json::nlohmann_json
+    ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(real_inputs_cli_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(real_inputs_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(real_inputs_cli_tests poseinit)
+  gtest_discover_tests(real_inputs_cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(cameras_check_cli_tests e2e/cameras_check_cli_test.cc)
+  target_link_libraries(cameras_check_cli_tests PRIVATE nlohmann_json::nlohmann_json
+    ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(cameras_check_cli_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(cameras_check_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(cameras_check_cli_tests poseinit)
+  gtest_discover_tests(cameras_check_cli_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(gltf_cli_tests e2e/gltf_cli_test.cc)
+  target_link_libraries(gltf_cli_tests PRIVATE nlohmann_json::nlohmann_json
+    ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(gltf_cli_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(gltf_cli_tests PRIVATE
+    POSEINIT_EXE="$<TARGET_FILE:poseinit>"
+    POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}"
+    POSEINIT_TESTDATA="${CMAKE_SOURCE_DIR}/testdata")
+  add_dependencies(gltf_cli_tests poseinit)
+  gtest_discover_tests(gltf_cli_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -1007,6 +1007,39 @@ void CheckToken(const std::string& value, const std::string& what, const std::st
 
 }  // namespace
 
+std::string FindCameraFile(const std::string& dir) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) {
+    throw std::invalid_argument(dir + ": not a folder");
+  }
+  if (fs::is_regular_file(fs::path(dir) / "cameras.yaml", error)) {
+    return (fs::path(dir) / "cameras.yaml").string();
+  }
+  std::vector<std::string> yaml, par;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
+    if (!entry.is_regular_file(error)) continue;
+    const std::string name = entry.path().filename().string();
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".yaml" || ext == ".yml") yaml.push_back(entry.path().string());
+    if (name.size() > 8 && name.compare(name.size() - 8, 8, "_par.txt") == 0) {
+      par.push_back(entry.path().string());
+    }
+  }
+  std::sort(yaml.begin(), yaml.end());
+  std::sort(par.begin(), par.end());
+  for (const std::vector<std::string>* candidates : {&yaml, &par}) {
+    if (candidates->size() == 1) return candidates->front();
+    if (candidates->size() > 1) {
+      std::string list;
+      for (const std::string& c : *candidates) list += (list.empty() ? "" : ", ") + c;
+      throw std::invalid_argument(dir + ": several camera files (" + list +
+                                  "); name the one to use");
+    }
+  }
+  throw std::invalid_argument(dir +
+                              ": no camera file (cameras.yaml, *.yaml, *.yml or *_par.txt)");
+}
+
 CameraSet ReadCameraSet(const std::string& path) {
   RequireFile(path);
   const std::string name = Lower(fs::path(path).filename().string());

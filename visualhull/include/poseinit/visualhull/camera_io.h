@@ -34,6 +34,13 @@ namespace poseinit {
 /// size, R not a rotation, ...), a missing Middlebury image, a skewed K.
 CameraSet ReadCameraSet(const std::string& path);
 
+/// The camera file of a silhouette-set folder: `cameras.yaml` when present,
+/// else the only `*.yaml` / `*.yml`, else the only `*_par.txt` (Middlebury).
+/// Throws std::invalid_argument("<dir>: ...") when the folder does not exist,
+/// has none of these, or has several candidates of the first kind found
+/// (naming them).
+std::string FindCameraFile(const std::string& dir);
+
 /// Writes a camera set in the YAML format (`.yaml` or `.yml`; `.xml` writes
 /// the same in OpenCV's XML), doubles with 17 significant digits so that
 /// ReadCameraSet gives back exactly the same cameras. Image paths are written

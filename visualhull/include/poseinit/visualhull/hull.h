@@ -286,4 +286,21 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
 /// milliseconds.
 std::string HullSummary(const HullResult& result);
 
+/// Whether one view's silhouette cone meets the others' (CheckViewCones).
+struct ViewConeCheck {
+  /// True when the bounding cone of the view's silhouette shares volume
+  /// with the intersection of every other view's cone.
+  bool meets_others = true;
+  /// When it does not: why, in one phrase (for a warning or an error line).
+  std::string problem;
+};
+
+/// For each view, whether its silhouette's cone shares volume with the
+/// intersection of all the other views' cones (options.outside and bbox
+/// respected): a view with a flipped image axis or an inverted extrinsic
+/// fails here before any voxel is carved. checks[i] is for view i.
+std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
+                                          const std::vector<Mask>& masks,
+                                          const HullOptions& options);
+
 }  // namespace poseinit

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "poseinit/visualhull/camera.h"
+#include "poseinit/visualhull/camera_io.h"
 #include "poseinit/visualhull/silhouette.h"
 
 namespace poseinit {
@@ -18,13 +19,6 @@ struct SilhouetteSet {
   /// The camera file read.
   std::string camera_file;
 };
-
-/// The camera file of a silhouette-set folder: `cameras.yaml` when present,
-/// else the only `*.yaml` / `*.yml`, else the only `*_par.txt` (Middlebury).
-/// Throws std::invalid_argument("<dir>: ...") when the folder does not exist,
-/// has none of these, or has several candidates of the first kind found
-/// (naming them).
-std::string FindCameraFile(const std::string& dir);
 
 /// Reads a silhouette set: `dir_or_camera_file` is a folder (its camera
 /// file found by FindCameraFile) or a camera file (any format ReadCameraSet

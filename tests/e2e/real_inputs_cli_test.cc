@@ -1,0 +1,2 @@
+// Copyright poseinit authors.
+#include <gtest/gtest.h>

@@ -1,0 +1,2 @@
+// Copyright poseinit authors.
+// (to be written)
