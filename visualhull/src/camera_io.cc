@@ -1040,6 +1040,39 @@ std::string FindCameraFile(const std::string& dir) {
                               ": no camera file (cameras.yaml, *.yaml, *.yml or *_par.txt)");
 }
 
+std::string ToString(CameraFormat format) {
+  switch (format) {
+    case CameraFormat::kAuto: return "auto";
+    case CameraFormat::kPoseinit: return "poseinit";
+    case CameraFormat::kMiddlebury: return "middlebury";
+    case CameraFormat::kMatrixBlocks: return "matrices";
+    case CameraFormat::kProjectionList: return "projections";
+    case CameraFormat::kColmap: return "colmap";
+    case CameraFormat::kOpenCv: return "opencv";
+    case CameraFormat::kToml: return "toml";
+  }
+  return "auto";
+}
+
+bool ParseCameraFormat(const std::string& name, CameraFormat* format) {
+  for (const CameraFormat f :
+       {CameraFormat::kAuto, CameraFormat::kPoseinit, CameraFormat::kMiddlebury,
+        CameraFormat::kMatrixBlocks, CameraFormat::kProjectionList, CameraFormat::kColmap,
+        CameraFormat::kOpenCv, CameraFormat::kToml}) {
+    if (ToString(f) == name) {
+      *format = f;
+      return true;
+    }
+  }
+  return false;
+}
+
+CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& options) {
+  // Placeholder until the importers land: the formats read so far.
+  (void)options;
+  return ReadCameraSet(path);
+}
+
 CameraSet ReadCameraSet(const std::string& path) {
   RequireFile(path);
   const std::string name = Lower(fs::path(path).filename().string());

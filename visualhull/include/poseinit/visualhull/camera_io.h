@@ -2,11 +2,56 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "poseinit/visualhull/camera.h"
 
 namespace poseinit {
+
+/// The camera file formats ReadCameraSet reads (`--camera-format`).
+enum class CameraFormat {
+  /// Chosen from the file's content (and name where the content allows two).
+  kAuto,
+  /// poseinit's YAML / XML (OpenCV FileStorage), with or without `%YAML:1.0`.
+  kPoseinit,
+  /// Middlebury `*_par.txt`: count, then `name` + 21 numbers (K, R, t).
+  kMiddlebury,
+  /// poseinit's projection-matrix blocks: `name width height [image]` then
+  /// three rows of four numbers.
+  kMatrixBlocks,
+  /// Projection-matrix lists: count, then `name` + 12 numbers (P row-major).
+  kProjectionList,
+  /// COLMAP sparse model: a folder with cameras + images (.txt or .bin).
+  kColmap,
+  /// OpenCV calibration files (camera_matrix, distortion_coefficients, ...).
+  kOpenCv,
+  /// anipose / Pose2Sim calibration TOML.
+  kToml,
+};
+
+/// "auto", "poseinit", "middlebury", "matrices", "projections", "colmap",
+/// "opencv", "toml".
+std::string ToString(CameraFormat format);
+/// The format named `name` (ToString's names); false when there is none.
+bool ParseCameraFormat(const std::string& name, CameraFormat* format);
+
+/// How ReadCameraSet reads a file.
+struct CameraReadOptions {
+  CameraFormat format = CameraFormat::kAuto;
+  /// Formats that carry no image size (projection-matrix lists, ...) take
+  /// it from the camera's image beside the file; when that is missing,
+  /// from here when set (`--image-size WxH`).
+  std::optional<std::pair<int, int>> image_size;
+  /// When no size can be found: true leaves width = height = 0 (and skips
+  /// the checks that need the size) for the caller to fill from the
+  /// camera's mask and check then (ReadSilhouetteSet does); false throws.
+  bool allow_unknown_size = false;
+};
+
+/// ReadCameraSet with options (the one-argument form uses the defaults).
+CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& options);
 
 /// Reads a camera set. By the file:
 /// - `.yaml`, `.yml`, `.xml`: poseinit's OpenCV FileStorage format (see the
