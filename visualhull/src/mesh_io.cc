@@ -39,6 +39,12 @@
 #include "poseinit/core/file_write.h"
 
 namespace poseinit {
+namespace internal {
+// mesh_gltf.cc: glTF 2.0 (.gltf, .glb) of a checked, non-empty regular file.
+TriangleMesh ReadGltfMesh(const std::string& path, uintmax_t file_size,
+                          const MeshReadOptions& options);
+}  // namespace internal
+
 namespace {
 
 using OpenMesh::EdgeHandle;
@@ -65,6 +71,8 @@ std::string LowerExtension(const std::string& path) {
 bool IsSupportedExtension(const std::string& ext) {
   return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
 }
+
+bool IsGltfExtension(const std::string& ext) { return ext == ".gltf" || ext == ".glb"; }
 
 // Holds OpenMesh's IO to one thread at a time and silences its
 // omerr/omlog/omout for the lifetime of the object, restoring their previous
@@ -855,6 +863,10 @@ bool MeshReadOptions::Check(std::string* why) const {
     }
     return false;
   }
+  if (max_file_bytes < 1) {
+    if (why) *why = "max_file_bytes must be >= 1, got " + std::to_string(max_file_bytes);
+    return false;
+  }
   return true;
 }
 
@@ -862,10 +874,10 @@ TriangleMesh ReadMesh(const std::string& path, const MeshReadOptions& options) {
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument(path + ": mesh read options: " + why);
   const std::string ext = LowerExtension(path);
-  if (!IsSupportedExtension(ext)) {
+  if (!IsSupportedExtension(ext) && !IsGltfExtension(ext)) {
     throw std::invalid_argument(
         path + ": unknown mesh format '" + ext +
-        "' (supported: .obj, .off, .ply, .stl)");
+        "' (supported: .obj, .off, .ply, .stl, .gltf, .glb)");
   }
   std::error_code error;
   const std::filesystem::file_status status = std::filesystem::status(path, error);
@@ -878,6 +890,7 @@ TriangleMesh ReadMesh(const std::string& path, const MeshReadOptions& options) {
   const uintmax_t size = std::filesystem::file_size(path, error);
   if (error) throw std::invalid_argument(path + ": cannot read the file's size");
   if (size == 0) throw std::invalid_argument(path + ": an empty file, not a mesh");
+  if (IsGltfExtension(ext)) return internal::ReadGltfMesh(path, size, options);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument(path + ": cannot open the file");
   if (ext == ".obj") return ReadObj(path, in, options);
