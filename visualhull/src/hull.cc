@@ -161,9 +161,40 @@ void BuildTable(View* view) {
   }
 }
 
-// Checks the views and builds their tables (views in parallel).
-std::vector<View> PrepareViews(const CameraSet& cameras, const std::vector<Mask>& masks,
-                               int num_threads) {
+// Fills view `index` (camera, mask, label, projection) without its table;
+// returns why it cannot be used ("camera: ...", "no silhouette ..."), or ""
+// when it can.
+std::string PrepareView(const CameraSet& cameras, const std::vector<Mask>& masks, size_t index,
+                        View* view) {
+  const Camera& camera = cameras.cameras[index];
+  const Mask& mask = masks[index];
+  view->camera = &camera;
+  view->mask = &mask;
+  view->label = ViewLabel(cameras, index);
+  std::string why;
+  if (!camera.Check(&why)) return "camera: " + why;
+  if (mask.width <= 0 || mask.height <= 0) {
+    return "no silhouette (an empty mask; does the camera have its image?)";
+  }
+  if (mask.pixels.size() != static_cast<size_t>(mask.width) * mask.height) {
+    return "inconsistent mask: " + std::to_string(mask.pixels.size()) + " pixels for " +
+           SizeText(mask.width, mask.height);
+  }
+  if (mask.width != camera.width || mask.height != camera.height) {
+    return "the silhouette is " + SizeText(mask.width, mask.height) +
+           " pixels but the camera's image is " + SizeText(camera.width, camera.height);
+  }
+  view->width = camera.width;
+  view->height = camera.height;
+  view->projection = camera.ProjectionMatrix();
+  view->distorted = false;
+  for (double k : camera.distortion) view->distorted = view->distorted || k != 0.0;
+  return "";
+}
+
+constexpr const char* kEmptySilhouette = "the silhouette is empty (no foreground pixel)";
+
+void CheckViewCount(const CameraSet& cameras, const std::vector<Mask>& masks) {
   if (cameras.cameras.empty()) {
     throw std::invalid_argument("no views: the camera set has no camera");
   }
@@ -172,49 +203,23 @@ std::vector<View> PrepareViews(const CameraSet& cameras, const std::vector<Mask>
         "no silhouette for every view: " + std::to_string(cameras.cameras.size()) +
         " cameras but " + std::to_string(masks.size()) + " masks");
   }
+}
+
+// Checks the views and builds their tables (views in parallel).
+std::vector<View> PrepareViews(const CameraSet& cameras, const std::vector<Mask>& masks,
+                               int num_threads) {
+  CheckViewCount(cameras, masks);
   std::vector<View> views(cameras.cameras.size());
   for (size_t i = 0; i < views.size(); ++i) {
-    const Camera& camera = cameras.cameras[i];
-    const Mask& mask = masks[i];
-    View& view = views[i];
-    view.camera = &camera;
-    view.mask = &mask;
-    view.label = ViewLabel(cameras, i);
-    std::string why;
-    if (!camera.Check(&why)) {
-      throw std::invalid_argument(view.label + ": camera: " + why);
-    }
-    if (mask.width <= 0 || mask.height <= 0) {
-      throw std::invalid_argument(view.label +
-                                  ": no silhouette (an empty mask; does the camera "
-                                  "have its image?)");
-    }
-    if (mask.pixels.size() != static_cast<size_t>(mask.width) * mask.height) {
-      throw std::invalid_argument(view.label + ": inconsistent mask: " +
-                                  std::to_string(mask.pixels.size()) + " pixels for " +
-                                  SizeText(mask.width, mask.height));
-    }
-    if (mask.width != camera.width || mask.height != camera.height) {
-      throw std::invalid_argument(view.label + ": the silhouette is " +
-                                  SizeText(mask.width, mask.height) +
-                                  " pixels but the camera's image is " +
-                                  SizeText(camera.width, camera.height));
-    }
-    view.width = camera.width;
-    view.height = camera.height;
-    view.projection = camera.ProjectionMatrix();
-    view.distorted = false;
-    for (double k : camera.distortion) view.distorted = view.distorted || k != 0.0;
+    const std::string problem = PrepareView(cameras, masks, i, &views[i]);
+    if (!problem.empty()) throw std::invalid_argument(views[i].label + ": " + problem);
   }
   ParallelFor(static_cast<int64_t>(views.size()), num_threads, 1,
               [&](int64_t begin, int64_t end, int) {
                 for (int64_t i = begin; i < end; ++i) BuildTable(&views[i]);
               });
   for (const View& view : views) {
-    if (view.x1 < 0) {
-      throw std::invalid_argument(view.label +
-                                  ": the silhouette is empty (no foreground pixel)");
-    }
+    if (view.x1 < 0) throw std::invalid_argument(view.label + ": " + kEmptySilhouette);
   }
   return views;
 }
@@ -255,6 +260,8 @@ struct CarveSettings {
   int num_threads = 1;
   // Views that may reject a voxel (see HullOptions::max_misses).
   int max_misses = 0;
+  // The views carved with, ascending (empty: all).
+  std::vector<int> used;
 };
 
 struct CarveStats {
@@ -385,12 +392,18 @@ class Carver {
                 [&](int64_t begin, int64_t end, int thread) {
                   std::vector<int>& buffer = work[thread];
                   buffer.resize(static_cast<size_t>(settings_.block_levels + 2) * num_views);
-                  for (int v = 0; v < num_views; ++v) buffer[v] = v;
+                  int num_used = num_views;
+                  if (settings_.used.empty()) {
+                    for (int v = 0; v < num_views; ++v) buffer[v] = v;
+                  } else {
+                    num_used = static_cast<int>(settings_.used.size());
+                    std::copy(settings_.used.begin(), settings_.used.end(), buffer.begin());
+                  }
                   for (int64_t b = begin; b < end; ++b) {
                     const int bi = static_cast<int>(b % blocks[0]);
                     const int bj = static_cast<int>((b / blocks[0]) % blocks[1]);
                     const int bk = static_cast<int>(b / (static_cast<int64_t>(blocks[0]) * blocks[1]));
-                    Block(bi * top, bj * top, bk * top, top, buffer.data(), num_views, 0, 0, 0,
+                    Block(bi * top, bj * top, bk * top, top, buffer.data(), num_used, 0, 0, 0,
                           buffer.data(), &stats[thread]);
                   }
                 });
@@ -426,6 +439,8 @@ class Carver {
     if (i0 > i1 || j0 > j1 || k0 > k1) return;
     const bool occupied_outside = settings_.outside == OutsidePolicy::kOccupied;
     const int num_views = static_cast<int>(views_.size());
+    const int num_used =
+        settings_.used.empty() ? num_views : static_cast<int>(settings_.used.size());
     const bool single = i0 == i1 && j0 == j1 && k0 == k1;
     if (single && !settings_.conservative) {
       ++stats->voxel_tests;
@@ -476,7 +491,7 @@ class Carver {
       next[num_next++] = v;
     }
     // Views that rejected the block cannot see it either.
-    if (occupied_outside && num_views - seen_none - misses < settings_.min_views) return;
+    if (occupied_outside && num_used - seen_none - misses < settings_.min_views) return;
     if (num_next == 0 || single) {
       // Every view accepts the whole block (or, conservatively, a cell that no
       // view rejects).
@@ -645,6 +660,78 @@ ConeBounds SilhouetteCone(const View& view, OutsidePolicy outside) {
   return cone;
 }
 
+// The half-spaces normal . x + offset >= 0 (normals of unit length, world
+// coordinates) of a view's cone: in front of the camera, and inside the
+// rectangle `cone`.
+struct HalfSpace {
+  Eigen::Vector3d normal;
+  double offset = 0;
+};
+
+std::vector<HalfSpace> ConeHalfSpaces(const View& view, const ConeBounds& cone) {
+  const Eigen::Matrix3d& r = view.camera->camera_from_world_rotation;
+  const Eigen::Vector3d& t = view.camera->camera_from_world_translation;
+  // Planes a . x_camera >= 0 with x_camera = R x + t.
+  std::vector<Eigen::Vector3d> planes = {Eigen::Vector3d(0, 0, 1)};
+  for (int a = 0; a < 2; ++a) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[a] = 1;
+    if (cone.use_lo[a]) planes.push_back(e - cone.lo[a] * Eigen::Vector3d::UnitZ());
+    if (cone.use_hi[a]) planes.push_back(cone.hi[a] * Eigen::Vector3d::UnitZ() - e);
+  }
+  std::vector<HalfSpace> spaces;
+  for (const Eigen::Vector3d& plane : planes) {
+    HalfSpace space;
+    space.normal = r.transpose() * plane;
+    space.offset = plane.dot(t);
+    const double norm = space.normal.norm();
+    space.normal /= norm;
+    space.offset /= norm;
+    spaces.push_back(space);
+  }
+  return spaces;
+}
+
+// The large box the cones are clipped from: 1000 times the cameras' spread
+// around their centroid.
+Eigen::AlignedBox3d StartBox(const std::vector<Eigen::Vector3d>& centres) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& centre : centres) centroid += centre;
+  centroid /= static_cast<double>(centres.size());
+  double spread = 0;
+  for (const Eigen::Vector3d& centre : centres) {
+    spread = std::max(spread, (centre - centroid).norm());
+  }
+  // Cameras in one point: scale by their distance from the world origin.
+  if (!(spread > 0)) spread = std::max(1e-3, centroid.norm());
+  const double half = 1000.0 * spread;
+  return Eigen::AlignedBox3d(centroid - Eigen::Vector3d::Constant(half),
+                             centroid + Eigen::Vector3d::Constant(half));
+}
+
+Eigen::AlignedBox3d PolyhedronBox(const std::vector<Polygon>& polyhedron) {
+  Eigen::AlignedBox3d box;
+  box.setEmpty();
+  for (const Polygon& polygon : polyhedron) {
+    for (const Eigen::Vector3d& p : polygon) box.extend(p);
+  }
+  return box;
+}
+
+// True when `box` reaches within a margin of the faces of `start` (the cones
+// clipped from it do not bound a volume).
+bool ReachesStart(const Eigen::AlignedBox3d& box, const Eigen::AlignedBox3d& start) {
+  const double margin = 1e-6 * 0.5 * start.sizes().maxCoeff();
+  for (int a = 0; a < 3; ++a) {
+    if (box.min()[a] < start.min()[a] + margin || box.max()[a] > start.max()[a] - margin) {
+      return true;
+    }
+  }
+  return false;
+}
+
+constexpr const char* kSeeCamerasCheck = "; see poseinit cameras check VIEWS";
+
 // The box of the intersection of the silhouettes' bounding cones.
 // Views with `left_out[v]` set are not used (all are when it is empty).
 // With `empty` given, cones that share no volume set it and give an empty
@@ -652,41 +739,16 @@ ConeBounds SilhouetteCone(const View& view, OutsidePolicy outside) {
 Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy outside,
                                    const std::vector<bool>& left_out = {},
                                    bool* empty = nullptr) {
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const View& view : views) centroid += view.camera->Center();
-  centroid /= static_cast<double>(views.size());
-  double spread = 0;
-  for (const View& view : views) {
-    spread = std::max(spread, (view.camera->Center() - centroid).norm());
-  }
-  // Cameras in one point: scale by their distance from the world origin.
-  if (!(spread > 0)) spread = std::max(1e-3, centroid.norm());
-  const double half = 1000.0 * spread;
-  const Eigen::AlignedBox3d start(centroid - Eigen::Vector3d::Constant(half),
-                                  centroid + Eigen::Vector3d::Constant(half));
-  const double eps = 1e-12 * half;
+  std::vector<Eigen::Vector3d> centres;
+  for (const View& view : views) centres.push_back(view.camera->Center());
+  const Eigen::AlignedBox3d start = StartBox(centres);
+  const double eps = 1e-12 * 0.5 * start.sizes().maxCoeff();
   std::vector<Polygon> polyhedron = BoxPolyhedron(start);
   for (size_t v = 0; v < views.size(); ++v) {
     if (!left_out.empty() && left_out[v]) continue;
     const View& view = views[v];
-    const Eigen::Matrix3d& r = view.camera->camera_from_world_rotation;
-    const Eigen::Vector3d& t = view.camera->camera_from_world_translation;
-    const ConeBounds cone = SilhouetteCone(view, outside);
-    // Planes a . x_camera >= 0 with x_camera = R x + t.
-    std::vector<Eigen::Vector3d> planes = {Eigen::Vector3d(0, 0, 1)};
-    for (int a = 0; a < 2; ++a) {
-      Eigen::Vector3d e = Eigen::Vector3d::Zero();
-      e[a] = 1;
-      if (cone.use_lo[a]) planes.push_back(e - cone.lo[a] * Eigen::Vector3d::UnitZ());
-      if (cone.use_hi[a]) planes.push_back(cone.hi[a] * Eigen::Vector3d::UnitZ() - e);
-    }
-    for (const Eigen::Vector3d& plane : planes) {
-      Eigen::Vector3d normal = r.transpose() * plane;
-      double offset = plane.dot(t);
-      const double norm = normal.norm();
-      normal /= norm;
-      offset /= norm;
-      ClipPolyhedron(normal, offset, eps, &polyhedron);
+    for (const HalfSpace& space : ConeHalfSpaces(view, SilhouetteCone(view, outside))) {
+      ClipPolyhedron(space.normal, space.offset, eps, &polyhedron);
       if (polyhedron.empty() && empty != nullptr) {
         *empty = true;
         Eigen::AlignedBox3d none;
@@ -697,26 +759,20 @@ Eigen::AlignedBox3d IntersectCones(const std::vector<View>& views, OutsidePolicy
         throw std::invalid_argument(
             "hull is empty: the silhouette cone of " + view.label +
             (v == 0 ? std::string(" is empty")
-                    : " shares no volume with those of views 0 to " + std::to_string(v - 1)));
+                    : " shares no volume with those of views 0 to " + std::to_string(v - 1)) +
+            kSeeCamerasCheck);
       }
     }
   }
-  Eigen::AlignedBox3d box;
-  box.setEmpty();
-  for (const Polygon& polygon : polyhedron) {
-    for (const Eigen::Vector3d& p : polygon) box.extend(p);
-  }
-  const double margin = 1e-6 * half;
-  for (int a = 0; a < 3; ++a) {
-    if (box.min()[a] < start.min()[a] + margin || box.max()[a] > start.max()[a] - margin) {
-      const size_t used = left_out.empty() ? views.size()
-                                           : static_cast<size_t>(std::count(
-                                                 left_out.begin(), left_out.end(), false));
-      throw std::invalid_argument(
-          "the silhouettes' cones do not bound a volume (" + std::to_string(used) + " view" +
-          (used == 1 ? "" : "s") + (used == 1 ? "" : ", nearly parallel") +
-          "): give a bounding box");
-    }
+  const Eigen::AlignedBox3d box = PolyhedronBox(polyhedron);
+  if (ReachesStart(box, start)) {
+    const size_t used = left_out.empty() ? views.size()
+                                         : static_cast<size_t>(std::count(
+                                               left_out.begin(), left_out.end(), false));
+    throw std::invalid_argument(
+        "the silhouettes' cones do not bound a volume (" + std::to_string(used) + " view" +
+        (used == 1 ? "" : "s") + (used == 1 ? "" : ", nearly parallel") +
+        "): give a bounding box");
   }
   return box;
 }
@@ -758,7 +814,7 @@ Eigen::AlignedBox3d IntersectConesAllowingMisses(const std::vector<View>& views,
   }
   if (box.isEmpty()) {
     throw std::invalid_argument("hull is empty: no " + std::to_string(n - max_misses) + " of the " +
-                                std::to_string(n) + " silhouette cones share a volume");
+                                std::to_string(n) + " silhouette cones share a volume" + kSeeCamerasCheck);
   }
   return box;
 }
@@ -801,7 +857,8 @@ Eigen::AlignedBox3d ShrinkToHull(const std::vector<View>& views, Eigen::AlignedB
       throw std::invalid_argument(
           std::string("hull is empty: the silhouettes' cones share no volume (no region "
                       "projects into every silhouette") +
-          (options.max_misses > 0 ? " but " + std::to_string(options.max_misses) : "") + ")");
+          (options.max_misses > 0 ? " but " + std::to_string(options.max_misses) : "") + ")" +
+          kSeeCamerasCheck);
     }
     Eigen::AlignedBox3d next(grid.World(lo[0] - 0.5, lo[1] - 0.5, lo[2] - 0.5),
                              grid.World(hi[0] + 0.5, hi[1] + 0.5, hi[2] + 0.5));
@@ -1590,6 +1647,7 @@ HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& ma
             << VectorText(result.working_volume.max()) << " (" << n[0] << " x " << n[1]
             << " x " << n[2] << " voxels) projects into every silhouette";
     if (options.max_misses > 0) message << " but " << options.max_misses;
+    message << kSeeCamerasCheck;
     throw std::invalid_argument(message.str());
   }
 
@@ -1677,6 +1735,384 @@ std::string HullSummary(const HullResult& result) {
       << 1e3 * t.carve << ", field " << 1e3 * t.field << ", surface " << 1e3 * t.surface
       << ", total " << 1e3 * t.total << " (" << result.num_threads << " threads)\n";
   return out.str();
+}
+
+
+// ---------------------------------------------------------------------------
+// CheckViewCones.
+
+namespace {
+
+std::string PixelText(double x, double y) {
+  std::ostringstream out;
+  out << "(" << std::lround(std::max(-1e9, std::min(1e9, x))) << ", "
+      << std::lround(std::max(-1e9, std::min(1e9, y))) << ")";
+  return out.str();
+}
+
+std::string RectText(const Eigen::Vector4d& r) {
+  std::ostringstream out;
+  auto i = [](double v) { return std::lround(std::max(-1e9, std::min(1e9, v))); };
+  out << "x " << i(r[0]) << ".." << i(r[2]) << ", y " << i(r[1]) << ".." << i(r[3]);
+  return out.str();
+}
+
+std::string ViewList(const std::vector<int>& views) {
+  std::string text = views.size() == 1 ? "view " : "views ";
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (i > 0) text += i + 1 == views.size() ? " and " : ", ";
+    text += std::to_string(views[i]);
+  }
+  return text;
+}
+
+// The cones of the views `used`, clipped from `start`.
+std::vector<Polygon> ConeIntersection(const std::vector<std::vector<HalfSpace>>& spaces,
+                                      const std::vector<int>& used,
+                                      const Eigen::AlignedBox3d& start, double eps) {
+  std::vector<Polygon> polyhedron = BoxPolyhedron(start);
+  for (const int v : used) {
+    for (const HalfSpace& space : spaces[v]) {
+      ClipPolyhedron(space.normal, space.offset, eps, &polyhedron);
+      if (polyhedron.empty()) return polyhedron;
+    }
+  }
+  return polyhedron;
+}
+
+// The whole image's rectangle as a cone bound (the frustum).
+ConeBounds ImageCone(const View& view) {
+  View frame;
+  frame.camera = view.camera;
+  frame.distorted = view.distorted;
+  frame.width = view.width;
+  frame.height = view.height;
+  frame.x0 = 0;
+  frame.y0 = 0;
+  frame.x1 = view.width - 1;
+  frame.y1 = view.height - 1;
+  return SilhouetteCone(frame, OutsidePolicy::kEmpty);
+}
+
+// The bounding rectangle of the projections of the vertices in front of
+// the camera; unset when none is.
+std::optional<Eigen::Vector4d> ProjectedRect(const View& view,
+                                             const std::vector<Polygon>& polyhedron) {
+  Eigen::Vector4d rect(std::numeric_limits<double>::infinity(),
+                       std::numeric_limits<double>::infinity(),
+                       -std::numeric_limits<double>::infinity(),
+                       -std::numeric_limits<double>::infinity());
+  bool any = false;
+  for (const Polygon& polygon : polyhedron) {
+    for (const Eigen::Vector3d& p : polygon) {
+      if (!(view.camera->ToCamera(p).z() > 0)) continue;
+      const Eigen::Vector2d q = view.camera->Project(p);
+      if (!q.allFinite()) continue;
+      rect[0] = std::min(rect[0], q.x());
+      rect[1] = std::min(rect[1], q.y());
+      rect[2] = std::max(rect[2], q.x());
+      rect[3] = std::max(rect[3], q.y());
+      any = true;
+    }
+  }
+  if (!any) return std::nullopt;
+  return rect;
+}
+
+// Why the view's cone misses `others` (their cones' intersection, not empty).
+std::string ConeMissReason(const View& view, const std::vector<Polygon>& others, double eps,
+                           const std::optional<Eigen::Vector4d>& where) {
+  std::vector<Polygon> in_front = others;
+  const std::vector<HalfSpace> frustum = ConeHalfSpaces(view, ImageCone(view));
+  ClipPolyhedron(frustum[0].normal, frustum[0].offset, eps, &in_front);
+  const std::string start = "its silhouette's cone shares no volume with the other views' (";
+  if (in_front.empty()) {
+    return start +
+           "their common volume is behind this camera: an inverted extrinsic, world_from_camera "
+           "given for camera_from_world, or a camera looking away?)";
+  }
+  std::vector<Polygon> seen = in_front;
+  for (size_t s = 1; s < frustum.size() && !seen.empty(); ++s) {
+    ClipPolyhedron(frustum[s].normal, frustum[s].offset, eps, &seen);
+  }
+  if (seen.empty()) {
+    std::string text = start + "their common volume projects outside its image";
+    if (where) {
+      text += ", about " + PixelText(0.5 * ((*where)[0] + (*where)[2]),
+                                     0.5 * ((*where)[1] + (*where)[3]));
+    }
+    return text + ": an inverted extrinsic, a wrong rotation or the wrong camera?)";
+  }
+  std::string text = start + "their common volume projects";
+  const std::optional<Eigen::Vector4d> rect = ProjectedRect(view, seen);
+  if (rect) text += " to " + RectText(*rect);
+  text += " in its image, its silhouette lies at " +
+          RectText(Eigen::Vector4d(view.x0, view.y0, view.x1, view.y1)) +
+          ": a flipped image axis, a mirrored or wrong image, or a wrong rotation?)";
+  return text;
+}
+
+// 1 when the cell (i, j, k) of `grid` reaches view v's foreground, 0 when it
+// projects to background only, -1 when it lies outside the image or behind
+// the camera. Conservative: the cell's cube; otherwise its centre.
+int CellInView(const View& view, const CarveGrid& grid, int v, int i, int j, int k,
+               bool conservative) {
+  if (!conservative) return ClassifyPoint(view, grid, v, i, j, k);
+  const double lo[3] = {i - 0.5, j - 0.5, k - 0.5};
+  const double hi[3] = {i + 0.5, j + 0.5, k + 0.5};
+  const BlockTest test = ClassifyBlock(view, grid, v, lo, hi, OutsidePolicy::kEmpty);
+  if (test.visibility == Visibility::kNone) return -1;
+  return test.decision == Decision::kReject ? 0 : 1;
+}
+
+struct FineTest {
+  int64_t cells = 0;
+  // The cells are those whose cube reaches every silhouette (no centre
+  // projects into all of them).
+  bool conservative = false;
+  int64_t in_front = 0, in_image = 0, in_foreground = 0;
+};
+
+// Carves the views `others` over `box` (at most 48 cells along its longest
+// side) and counts the cells as view `v` sees them.
+FineTest CarveOthers(const std::vector<View>& views, const std::vector<int>& others, int v,
+                     const Eigen::AlignedBox3d& box, const HullOptions& options) {
+  FineTest result;
+  const double cell = box.sizes().maxCoeff() / 48.0;
+  if (!(cell > 0)) return result;
+  int n[3];
+  Eigen::Vector3d origin;
+  GridForBox(box, cell, n, &origin);
+  const CarveGrid grid = MakeCarveGrid(views, n, origin, cell);
+  CarveSettings settings;
+  settings.outside = options.outside;
+  const int num_others = static_cast<int>(others.size());
+  settings.min_views = options.outside == OutsidePolicy::kOccupied
+                           ? std::max(1, std::min(options.min_views, num_others))
+                           : 1;
+  settings.block_levels = 3;
+  settings.num_threads = 1;
+  settings.max_misses = std::max(0, std::min(options.max_misses, num_others - 1));
+  settings.used = others;
+  std::vector<uint8_t> kept(static_cast<size_t>(n[0]) * n[1] * n[2], 0);
+  bool conservative = false;
+  if (Carver(views, grid, settings, kept.data()).Run().occupied == 0) {
+    conservative = true;
+    result.conservative = true;
+    settings.conservative = true;
+    Carver(views, grid, settings, kept.data()).Run();
+  }
+  const View& view = views[v];
+  for (int k = 0; k < n[2]; ++k) {
+    for (int j = 0; j < n[1]; ++j) {
+      for (int i = 0; i < n[0]; ++i) {
+        if (!kept[i + static_cast<size_t>(n[0]) * (j + static_cast<size_t>(n[1]) * k)]) continue;
+        ++result.cells;
+        const Eigen::Vector3d centre = grid.World(i, j, k);
+        if (view.camera->ToCamera(centre).z() > 0) ++result.in_front;
+        if (ClassifyPoint(view, grid, v, i, j, k) >= 0) ++result.in_image;
+        if (CellInView(view, grid, v, i, j, k, conservative) > 0) ++result.in_foreground;
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
+std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
+                                          const std::vector<Mask>& masks,
+                                          const HullOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("hull options: " + why);
+  CheckViewCount(cameras, masks);
+  const int n = static_cast<int>(cameras.cameras.size());
+  std::vector<ViewConeCheck> checks(n);
+  std::vector<View> views(n);
+  std::vector<int> usable;
+  for (int i = 0; i < n; ++i) {
+    std::string problem = PrepareView(cameras, masks, i, &views[i]);
+    if (problem.empty()) {
+      BuildTable(&views[i]);
+      if (views[i].x1 < 0) problem = kEmptySilhouette;
+    }
+    checks[i].label = views[i].label;
+    if (!problem.empty()) {
+      checks[i].usable = false;
+      checks[i].meets_others = false;
+      checks[i].problem = problem;
+      continue;
+    }
+    checks[i].silhouette_rect =
+        Eigen::Vector4d(views[i].x0, views[i].y0, views[i].x1, views[i].y1);
+    usable.push_back(i);
+  }
+  if (usable.empty()) return checks;
+
+  // The cones, and the box they are clipped from.
+  std::vector<Eigen::Vector3d> centres;
+  for (const int v : usable) centres.push_back(views[v].camera->Center());
+  const Eigen::AlignedBox3d start = options.bbox ? *options.bbox : StartBox(centres);
+  const double eps = 1e-12 * 0.5 * start.sizes().maxCoeff();
+  std::vector<std::vector<HalfSpace>> spaces(n);
+  for (const int v : usable) spaces[v] = ConeHalfSpaces(views[v], SilhouetteCone(views[v], options.outside));
+  auto without = [&](const std::vector<int>& set, const std::vector<int>& left_out) {
+    std::vector<int> rest;
+    for (const int v : set) {
+      if (std::find(left_out.begin(), left_out.end(), v) == left_out.end()) rest.push_back(v);
+    }
+    return rest;
+  };
+
+  // Cones that miss the given box on their own.
+  std::vector<int> outside_box;
+  if (options.bbox) {
+    for (const int v : usable) {
+      if (!ConeIntersection(spaces, {v}, start, eps).empty()) continue;
+      outside_box.push_back(v);
+      checks[v].meets_others = false;
+      checks[v].problem =
+          "its silhouette's cone does not reach the given bounding box (--bbox): the box, or "
+          "this camera, in another place or frame?";
+    }
+    if (outside_box.size() == usable.size()) return checks;
+  }
+  const std::vector<int> candidates = without(usable, outside_box);
+
+  // The fewest views whose leaving out leaves cones that share a volume.
+  std::vector<int> bad;
+  std::vector<std::vector<int>> ties;
+  const int m = static_cast<int>(candidates.size());
+  if (ConeIntersection(spaces, candidates, start, eps).empty()) {
+    double tried = 0;
+    for (int k = 1; k <= 3 && m - k >= 2 && ties.empty(); ++k) {
+      std::vector<int> pick(k);
+      std::iota(pick.begin(), pick.end(), 0);
+      while (tried < 5000) {
+        ++tried;
+        std::vector<int> left_out;
+        for (const int p : pick) left_out.push_back(candidates[p]);
+        if (!ConeIntersection(spaces, without(candidates, left_out), start, eps).empty()) {
+          ties.push_back(left_out);
+        }
+        int i = k - 1;
+        while (i >= 0 && pick[i] == m - k + i) --i;
+        if (i < 0) break;
+        ++pick[i];
+        for (int j = i + 1; j < k; ++j) pick[j] = pick[j - 1] + 1;
+      }
+    }
+    if (ties.empty()) {
+      for (const int v : candidates) {
+        checks[v].meets_others = false;
+        checks[v].problem =
+            "the silhouette cones of the views share no volume, and none is left leaving up to 3 "
+            "views out (more than 3 bad views, or the whole camera set in another frame than the "
+            "silhouettes?)";
+      }
+      return checks;
+    }
+    bad = ties.front();
+  }
+
+  std::vector<std::string> fine_problem(n);
+  for (int round = 0; round < 4; ++round) {
+    const std::vector<int> agreeing = without(candidates, bad);
+    std::vector<int> fine_failures;
+    for (const int v : candidates) {
+      ViewConeCheck& check = checks[v];
+      const bool is_bad = std::find(bad.begin(), bad.end(), v) != bad.end();
+      check.others = without(agreeing, {v});
+      check.others_box.setEmpty();
+      check.others_bounded = false;
+      check.others_cells = 0;
+      check.in_front = check.in_image = check.in_foreground = -1;
+      check.others_in_view.reset();
+      check.meets_others = !is_bad;
+      check.problem = is_bad ? fine_problem[v] : "";
+      if (check.others.empty()) continue;
+      const std::vector<Polygon> others = ConeIntersection(spaces, check.others, start, eps);
+      if (others.empty()) continue;  // only when a view failed the fine test; tested again
+      const Eigen::AlignedBox3d box = PolyhedronBox(others);
+      check.others_in_view = ProjectedRect(views[v], others);
+      if (options.bbox || !ReachesStart(box, start)) {
+        check.others_bounded = true;
+        check.others_box = box;
+      }
+      if (is_bad && fine_problem[v].empty()) {
+        check.problem = ConeMissReason(views[v], others, eps, check.others_in_view);
+      }
+    }
+    // The fine tests, views in parallel.
+    std::vector<FineTest> fines(n);
+    ParallelFor(static_cast<int64_t>(candidates.size()), ResolveThreads(options.num_threads), 1,
+                [&](int64_t begin, int64_t end, int) {
+                  for (int64_t c = begin; c < end; ++c) {
+                    const int v = candidates[c];
+                    if (!checks[v].others_bounded) continue;
+                    fines[v] = CarveOthers(views, checks[v].others, v, checks[v].others_box,
+                                           options);
+                  }
+                });
+    for (const int v : candidates) {
+      ViewConeCheck& check = checks[v];
+      const bool is_bad = std::find(bad.begin(), bad.end(), v) != bad.end();
+      const FineTest& fine = fines[v];
+      check.others_cells = fine.cells;
+      if (fine.cells == 0) continue;
+      const double cells = static_cast<double>(fine.cells);
+      check.in_front = fine.in_front / cells;
+      check.in_image = fine.in_image / cells;
+      check.in_foreground = fine.in_foreground / cells;
+      // Only a carve that found the others' common volume (centres in every
+      // other silhouette) tells against this view.
+      if (!is_bad && fine.in_foreground == 0 && !fine.conservative) {
+        std::ostringstream text;
+        text << "none of the other views' common volume (" << fine.cells
+             << " cells of a coarse carve";
+        if (fine.in_image > 0) {
+          text << ", " << std::lround(100.0 * check.in_image) << "% of them inside its image)"
+               << " projects into its silhouette, which lies at "
+               << RectText(*check.silhouette_rect)
+               << ": a flipped image axis, a mirrored or wrong image?";
+        } else if (fine.in_front > 0) {
+          text << ") projects inside its image: a wrong rotation or the wrong camera?";
+        } else {
+          text << ") lies in front of this camera: an inverted extrinsic or a camera looking "
+                  "away?";
+        }
+        fine_problem[v] = text.str();
+        fine_failures.push_back(v);
+      }
+    }
+    if (fine_failures.empty() || round == 3) {
+      for (const int v : fine_failures) {
+        checks[v].meets_others = false;
+        checks[v].problem = fine_problem[v];
+      }
+      break;
+    }
+    // A view that fails the fine test spoils the others' volume of the views
+    // it is among: only the failure tested against the largest volume (the
+    // one least spoilt) is taken, and the rest tested again without it.
+    int worst = fine_failures.front();
+    for (const int v : fine_failures) {
+      if (fines[v].cells > fines[worst].cells) worst = v;
+    }
+    bad.push_back(worst);
+    std::sort(bad.begin(), bad.end());
+  }
+  if (ties.size() > 1) {
+    std::string others;
+    for (size_t t = 1; t < ties.size() && t < 4; ++t) {
+      others += (t > 1 ? "; " : "") + ViewList(ties[t]);
+    }
+    for (const int v : ties.front()) {
+      checks[v].problem += " (or, as the cones alone go, " + others +
+                           " instead: too few views agree to tell)";
+    }
+  }
+  return checks;
 }
 
 }  // namespace poseinit

@@ -288,17 +288,87 @@ std::string HullSummary(const HullResult& result);
 
 /// Whether one view's silhouette cone meets the others' (CheckViewCones).
 struct ViewConeCheck {
-  /// True when the bounding cone of the view's silhouette shares volume
-  /// with the intersection of every other view's cone.
+  /// The view as CarveVisualHull's messages name it: "view 3 (cam03,
+  /// /data/cam03.png)".
+  std::string label;
+  /// False when the view cannot be tested at all (its camera fails
+  /// Camera::Check(), its mask is missing, inconsistent, of another size
+  /// than the camera's image, or has no foreground pixel); then
+  /// meets_others is false, `problem` says why, and the view is left out of
+  /// the other views' tests.
+  bool usable = true;
+  /// True when the view agrees with the others: the bounding cone of its
+  /// silhouette shares volume with the intersection of the other views'
+  /// cones, and part of the others' common volume (a coarse carve of their
+  /// silhouettes) projects into its silhouette.
   bool meets_others = true;
-  /// When it does not: why, in one phrase (for a warning or an error line).
+  /// When it does not: why, in one phrase, without the view's label (for a
+  /// warning or an error line: label + ": " + problem).
   std::string problem;
+  /// The views this one was tested against: the usable views that agree
+  /// with each other, this one excepted (ascending indices; empty with a
+  /// single usable view, which is then not tested).
+  std::vector<int> others;
+  /// The box of the intersection of the others' cones (within
+  /// HullOptions::bbox when given): the working volume without this view.
+  /// Empty when there are no others or their cones do not bound a volume
+  /// (see others_bounded).
+  Eigen::AlignedBox3d others_box;
+  /// False when the others' cones share a volume but do not bound it (two
+  /// views, cones open at the image borders with OutsidePolicy::kOccupied):
+  /// others_box is empty and the fractions below are not computed.
+  bool others_bounded = false;
+  /// The others' common volume: a carve of their silhouettes on a grid of
+  /// at most 48 cells along the longest side of others_box (cells whose
+  /// centre projects into every other silhouette; when there are none, the
+  /// cells whose cube reaches into every one). Number of its cells (0: not
+  /// computed), and the fractions of them whose centres lie in front of this
+  /// camera, project inside its image, and reach its silhouette's foreground
+  /// (-1: not computed). A view that agrees has in_foreground near
+  /// in_image (the others' volume is mostly the subject); one whose cone
+  /// misses has 0.
+  int64_t others_cells = 0;
+  double in_front = -1;
+  double in_image = -1;
+  double in_foreground = -1;
+  /// Where the others' common volume projects in this view: the bounding
+  /// rectangle, in pixels, of the projections of the polyhedron's vertices
+  /// in front of the camera (x0, y0, x1, y1), unset when none is in front.
+  std::optional<Eigen::Vector4d> others_in_view;
+  /// The bounding rectangle of the view's silhouette (x0, y0, x1, y1,
+  /// inclusive pixels; unset when the view is not usable).
+  std::optional<Eigen::Vector4d> silhouette_rect;
 };
 
-/// For each view, whether its silhouette's cone shares volume with the
-/// intersection of all the other views' cones (options.outside and bbox
-/// respected): a view with a flipped image axis or an inverted extrinsic
-/// fails here before any voxel is carved. checks[i] is for view i.
+/// For each view, whether its silhouette agrees with the other views'
+/// (options.outside, bbox, min_views and fill-holes-free masks as
+/// CarveVisualHull would use them): checks[i] is for view i. A view with a
+/// flipped image axis, an inverted extrinsic or the wrong image fails here,
+/// named, before any voxel is carved, and the views that agree are told
+/// apart from it:
+/// 1. the views are prepared as CarveVisualHull does, but a view that
+///    cannot be used (see ViewConeCheck::usable) is reported, not thrown;
+/// 2. the usable views whose bounding cones (SilhouetteCone: 4 planes
+///    through the camera centre and the silhouette's bounding rectangle, in
+///    front of the camera) share a volume: all of them, else all but the
+///    fewest (1, 2 or 3) views that leave a shared volume (the first such
+///    set in index order; a tie is named in the problem);
+/// 3. each view is tested against the intersection of the other agreeing
+///    views' cones (the cone test), then against a coarse carve of their
+///    silhouettes (the fine test: none of its cells reaches the view's
+///    silhouettes (the fine test: a carve that finds cells whose centres
+///    project into every other silhouette, none of which reaches the view's
+///    silhouette); of the views failing the fine test, the one tested
+///    against the largest volume is moved out of the agreeing views and the
+///    others tested again (at most 3 rounds; views that fail only the fine
+///    test once 3 are out are reported as failing).
+/// The problem phrases say how the view fails: its cone misses because the
+/// others' volume lies behind the camera ("an inverted extrinsic?"),
+/// projects outside its image, or projects beside its silhouette ("a
+/// flipped image axis or the wrong image?"). Milliseconds for 16 views of
+/// 640 x 480. Throws std::invalid_argument when the options fail Check(),
+/// there are no cameras, or the number of masks differs from the number of
+/// cameras.
 std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
                                           const std::vector<Mask>& masks,
                                           const HullOptions& options);
