@@ -23,10 +23,11 @@
 #include <thread>
 #include <vector>
 
+#include "camera_formats.h"
 #include "poseinit/core/file_write.h"
 
 namespace poseinit {
-namespace {
+namespace camera_internal {
 
 namespace fs = std::filesystem;
 
@@ -153,10 +154,12 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
       while (!directive.empty() && (directive.back() == '\r' || directive.back() == ' ')) {
         directive.pop_back();
       }
-      if (seen_content || flow_depth > 0 ||
-          (directive != "%YAML:1.0" && directive != "%YAML 1.0")) {
+      // OpenCV's "%YAML:1.0", or a standard "%YAML 1.x" (x = 0, 1, 2).
+      const bool known = directive == "%YAML:1.0" || directive == "%YAML 1.0" ||
+                         directive == "%YAML 1.1" || directive == "%YAML 1.2";
+      if (seen_content || flow_depth > 0 || !known) {
         Fail(path, "line " + std::to_string(line_number) + ": '" + directive.substr(0, 40) +
-                       "' is not the %YAML:1.0 directive at the top of the file");
+                       "' is not the %YAML:1.0 directive (or %YAML 1.1, 1.2) at the top of the file");
       }
     }
     const bool content = col != std::string::npos && line[col] != '#' && line[col] != '\r' &&
@@ -420,11 +423,6 @@ void SnapRotation(Eigen::Matrix3d* r) {
 // ---------------------------------------------------------------------------
 // Text parsing (Middlebury and projection matrices).
 
-struct TextLine {
-  int number = 0;  // 1-based
-  std::vector<std::string> tokens;
-};
-
 // The lines of the file that hold something, split at white space; with
 // `comments`, without the lines whose first non-blank character is '#'.
 std::vector<TextLine> ReadTokenLines(const std::string& path, bool comments) {
@@ -524,6 +522,69 @@ void ImageSize(const std::string& image_path, const std::string& path,
   *height = image.rows;
 }
 
+std::string FindImage(const std::string& base_dir, const std::string& name) {
+  static const char* const kExtensions[] = {"",     ".png", ".jpg", ".jpeg", ".pgm", ".ppm",
+                                            ".pbm", ".tif", ".tiff", ".bmp", ".PNG", ".JPG"};
+  if (name.empty()) return "";
+  std::error_code error;
+  for (const char* extension : kExtensions) {
+    const std::string candidate = name + extension;
+    if (fs::is_regular_file(fs::path(base_dir) / candidate, error)) return candidate;
+  }
+  return "";
+}
+
+void ResolveImageSize(const std::string& base_dir, const std::string& name,
+                      const std::string& path, const std::string& where,
+                      const CameraReadOptions& options, int* width, int* height,
+                      std::string* image) {
+  *image = FindImage(base_dir, name);
+  if (!image->empty()) {
+    ImageSize((fs::path(base_dir) / *image).string(), path, where, width, height);
+    return;
+  }
+  if (options.image_size) {
+    *width = options.image_size->first;
+    *height = options.image_size->second;
+    return;
+  }
+  if (options.allow_unknown_size) {
+    *width = *height = 0;
+    return;
+  }
+  Fail(path, where + ": image " + (fs::path(base_dir) / name).string() +
+                 " not found, and the format has no image size: give --image-size WxH "
+                 "or the masks (--masks)");
+}
+
+void CheckCameraUnlessUnsized(const Camera& camera, const std::string& path,
+                              const std::string& where) {
+  if (camera.width == 0 && camera.height == 0) {
+    // The checks of Camera::Check that need no image size.
+    const Eigen::Matrix3d& r = camera.camera_from_world_rotation;
+    std::string why;
+    if (!(std::isfinite(camera.fx) && std::isfinite(camera.fy) && camera.fx > 0 &&
+          camera.fy > 0)) {
+      why = "focal lengths are not positive and finite";
+    } else if (!(std::isfinite(camera.cx) && std::isfinite(camera.cy))) {
+      why = "principal point is not finite";
+    } else if (camera.distortion.size() > 8) {
+      why = "more than 8 distortion coefficients";
+    } else if (!std::all_of(camera.distortion.begin(), camera.distortion.end(),
+                            [](double d) { return std::isfinite(d); })) {
+      why = "distortion coefficients are not finite";
+    } else if (!r.allFinite() || !camera.camera_from_world_translation.allFinite()) {
+      why = "R or t is not finite";
+    } else if ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+               std::abs(r.determinant() - 1) > 1e-6) {
+      why = "R is not a rotation";
+    }
+    if (!why.empty()) Fail(path, where + ": " + why);
+    return;
+  }
+  CheckCamera(camera, path, where);
+}
+
 // ---------------------------------------------------------------------------
 // Projection matrices.
 
@@ -571,11 +632,6 @@ Camera CameraFromKRt(Eigen::Matrix3d k, const Eigen::Matrix3d& r,
 
 // ---------------------------------------------------------------------------
 // YAML (cv::FileStorage).
-
-// Everything one camera's YAML entry fails with; prefixed by the reader.
-struct NodeError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 cv::FileNode Required(const cv::FileNode& map, const std::string& key) {
   cv::FileNode node = map[key];
@@ -684,7 +740,7 @@ Eigen::MatrixXd ReadMatrix(const cv::FileNode& node, const std::string& key, int
 
 // The distortion: absent, a sequence of numbers, or an opencv-matrix with one
 // row or one column.
-std::vector<double> ReadDistortion(const cv::FileNode& node) {
+std::vector<double> ReadDistortion(const cv::FileNode& node, const std::string& key) {
   std::vector<double> distortion;
   // XML cannot tell an empty sequence from an empty string, nor one of one
   // number from a number.
@@ -692,25 +748,25 @@ std::vector<double> ReadDistortion(const cv::FileNode& node) {
     return distortion;
   }
   if (node.isInt() || node.isReal()) {
-    distortion.push_back(ReadReal(node, "distortion"));
+    distortion.push_back(ReadReal(node, key));
     return distortion;
   }
   if (node.isSeq()) {
     for (size_t i = 0; i < node.size(); ++i) {
       distortion.push_back(ReadReal(node[static_cast<int>(i)],
-                                    "distortion[" + std::to_string(i) + "]"));
+                                    key + "[" + std::to_string(i) + "]"));
     }
     return distortion;
   }
   if (!node.isMap()) {
-    throw NodeError("distortion: not a sequence of numbers or an opencv-matrix");
+    throw NodeError(key + ": not a sequence of numbers or an opencv-matrix");
   }
-  CheckMatrixNode(node, "distortion");
+  CheckMatrixNode(node, key);
   cv::Mat mat;
   cv::read(node, mat);
   if (mat.empty()) return distortion;
   if ((mat.rows != 1 && mat.cols != 1) || mat.channels() != 1) {
-    throw NodeError("distortion: a " + std::to_string(mat.rows) + "x" +
+    throw NodeError(key + ": a " + std::to_string(mat.rows) + "x" +
                     std::to_string(mat.cols) + " matrix, expected one row");
   }
   cv::Mat doubles;
@@ -738,7 +794,7 @@ Camera ReadYamlCamera(const cv::FileNode& node) {
   camera.fy = k(1, 1);
   camera.cx = k(0, 2);
   camera.cy = k(1, 2);
-  camera.distortion = ReadDistortion(node["distortion"]);
+  camera.distortion = ReadDistortion(node["distortion"], "distortion");
   camera.camera_from_world_rotation = ReadMatrix(Required(node, "R"), "R", 3, 3);
   SnapRotation(&camera.camera_from_world_rotation);
   camera.camera_from_world_translation = ReadMatrix(Required(node, "t"), "t", 3, 1);
@@ -785,18 +841,18 @@ void CheckOpenCvParses(const std::string& path, const std::string& text, int fla
   }
 }
 
-CameraSet ReadYaml(const std::string& path) {
+void OpenStorage(const std::string& path, cv::FileStorage* storage, int* line_shift) {
   const std::string text = ReadCameraText(path);
   const size_t first = text.find_first_not_of(" \t\r\n");
   const bool xml = text[first] == '<';
   std::string parsed;
-  int line_shift = 0;
+  *line_shift = 0;
   if (xml) {
     CheckXmlDepth(path, text);
     parsed = text;
   } else {
     parsed = PrepareYaml(path, text);
-    line_shift = parsed.compare(0, 10, "%YAML:1.0\n") == 0 &&
+    *line_shift = parsed.compare(0, 10, "%YAML:1.0\n") == 0 &&
                          text.compare(first, 5, "%YAML") != 0
                      ? 1
                      : 0;
@@ -804,21 +860,32 @@ CameraSet ReadYaml(const std::string& path) {
   const int flags = cv::FileStorage::READ | cv::FileStorage::MEMORY |
                     (xml ? cv::FileStorage::FORMAT_XML : cv::FileStorage::FORMAT_YAML);
   CheckOpenCvParses(path, parsed, flags);
-  cv::FileStorage storage;
   try {
-    storage.open(parsed, flags);
+    storage->open(parsed, flags);
   } catch (const cv::Exception& e) {
-    Fail(path, ParseProblem(e, line_shift));
+    Fail(path, ParseProblem(e, *line_shift));
   }
-  if (!storage.isOpened()) Fail(path, "cannot parse the camera file");
+  if (!storage->isOpened()) Fail(path, "cannot parse the camera file");
+}
+
+// poseinit's cameras of an opened file; `format` kAuto also takes an OpenCV
+// calibration file.
+CameraSet ReadYamlStorage(const std::string& path, const cv::FileStorage& storage,
+                          int line_shift, const CameraReadOptions& options) {
   CameraSet set;
   set.base_dir = BaseDir(path);
   try {
     const cv::FileNode root = storage.root();
-    if (!root.isMap()) Fail(path, "malformed camera file: the top level is not a map");
     const cv::FileNode version = storage["schema_version"];
+    if (options.format == CameraFormat::kAuto && (!root.isMap() || version.isNone()) &&
+        LooksLikeOpenCv(storage)) {
+      return ReadOpenCvStorage(path, storage, line_shift, options);
+    }
+    if (!root.isMap()) Fail(path, "malformed camera file: the top level is not a map");
     if (version.isNone()) {
-      Fail(path, "schema_version: missing (expected " + std::to_string(kSchemaVersion) + ")");
+      Fail(path, "schema_version: missing (expected " + std::to_string(kSchemaVersion) +
+                     "; an OpenCV calibration file needs camera_matrix, K or M1; "
+                     "--camera-format names the format)");
     }
     if (!version.isInt() || static_cast<int>(version) != kSchemaVersion) {
       Fail(path, "schema_version: unsupported (expected " + std::to_string(kSchemaVersion) +
@@ -858,10 +925,17 @@ CameraSet ReadYaml(const std::string& path) {
   return set;
 }
 
+CameraSet ReadYaml(const std::string& path, const CameraReadOptions& options) {
+  cv::FileStorage storage;
+  int line_shift = 0;
+  OpenStorage(path, &storage, &line_shift);
+  return ReadYamlStorage(path, storage, line_shift, options);
+}
+
 // ---------------------------------------------------------------------------
 // Middlebury *_par.txt.
 
-CameraSet ReadMiddlebury(const std::string& path) {
+CameraSet ReadMiddlebury(const std::string& path, const CameraReadOptions& options) {
   const std::vector<TextLine> lines = ReadTokenLines(path, /*comments=*/false);
   if (lines.empty()) Fail(path, "empty file (expected the number of cameras)");
   int count = 0;
@@ -901,7 +975,8 @@ CameraSet ReadMiddlebury(const std::string& path) {
     r << v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16], v[17];
     const Eigen::Vector3d t(v[18], v[19], v[20]);
     int width = 0, height = 0;
-    ImageSize((fs::path(set.base_dir) / name).string(), path, at, &width, &height);
+    std::string image;
+    ResolveImageSize(set.base_dir, name, path, at, options, &width, &height, &image);
     Camera camera;
     try {
       camera = CameraFromKRt(k, r, t, width, height);
@@ -909,8 +984,8 @@ CameraSet ReadMiddlebury(const std::string& path) {
       Fail(path, at + ": " + e.what());
     }
     camera.name = name;
-    camera.image = name;
-    CheckCamera(camera, path, at);
+    camera.image = image;
+    CheckCameraUnlessUnsized(camera, path, at);
     set.cameras.push_back(std::move(camera));
   }
   return set;
@@ -1005,7 +1080,9 @@ void CheckToken(const std::string& value, const std::string& what, const std::st
   }
 }
 
-}  // namespace
+}  // namespace camera_internal
+
+using namespace camera_internal;  // NOLINT: this file's own helpers
 
 std::string FindCameraFile(const std::string& dir) {
   std::error_code error;
@@ -1015,19 +1092,35 @@ std::string FindCameraFile(const std::string& dir) {
   if (fs::is_regular_file(fs::path(dir) / "cameras.yaml", error)) {
     return (fs::path(dir) / "cameras.yaml").string();
   }
-  std::vector<std::string> yaml, par;
+  std::vector<std::string> yaml, par, toml, xml, lists;
+  std::vector<std::string> texts;
   for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
     if (!entry.is_regular_file(error)) continue;
     const std::string name = entry.path().filename().string();
-    const std::string ext = entry.path().extension().string();
+    const std::string ext = Lower(entry.path().extension().string());
     if (ext == ".yaml" || ext == ".yml") yaml.push_back(entry.path().string());
     if (name.size() > 8 && name.compare(name.size() - 8, 8, "_par.txt") == 0) {
       par.push_back(entry.path().string());
+    } else if (ext == ".txt" && name != "cameras.txt" && name != "images.txt" &&
+               name != "points3D.txt") {
+      texts.push_back(entry.path().string());
+    }
+    if (ext == ".toml") toml.push_back(entry.path().string());
+    if (ext == ".xml") xml.push_back(entry.path().string());
+  }
+  std::sort(texts.begin(), texts.end());
+  for (const std::string& text : texts) {
+    try {
+      if (DetectCameraFormat(text) == CameraFormat::kProjectionList) lists.push_back(text);
+    } catch (const std::invalid_argument&) {
+      // not a camera file
     }
   }
-  std::sort(yaml.begin(), yaml.end());
-  std::sort(par.begin(), par.end());
-  for (const std::vector<std::string>* candidates : {&yaml, &par}) {
+  std::vector<std::string> colmap;
+  const std::string model = FindColmapModel(dir);
+  if (!model.empty()) colmap.push_back(model);
+  for (std::vector<std::string>* candidates : {&yaml, &par, &colmap, &toml, &xml, &lists}) {
+    std::sort(candidates->begin(), candidates->end());
     if (candidates->size() == 1) return candidates->front();
     if (candidates->size() > 1) {
       std::string list;
@@ -1036,8 +1129,12 @@ std::string FindCameraFile(const std::string& dir) {
                                   "); name the one to use");
     }
   }
-  throw std::invalid_argument(dir +
-                              ": no camera file (cameras.yaml, *.yaml, *.yml or *_par.txt)");
+  throw std::invalid_argument(
+      dir + ": no camera file (looked for cameras.yaml, then *.yaml / *.yml, *_par.txt, a "
+            "COLMAP model (cameras + images .txt or .bin) here or in sparse/0 or sparse, "
+            "*.toml, *.xml, a projection-matrix list *.txt); give the camera file itself "
+            "(--camera-format forces its format) or convert it with 'poseinit cameras "
+            "convert'");
 }
 
 std::string ToString(CameraFormat format) {
@@ -1068,24 +1165,128 @@ bool ParseCameraFormat(const std::string& name, CameraFormat* format) {
 }
 
 CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& options) {
-  // Placeholder until the importers land: the formats read so far.
-  (void)options;
-  return ReadCameraSet(path);
+  std::error_code error;
+  if (!fs::exists(path, error)) Fail(path, "file not found");
+  if (options.image_size &&
+      (options.image_size->first <= 0 || options.image_size->second <= 0 ||
+       options.image_size->first > 100000 || options.image_size->second > 100000)) {
+    Fail(path, "image size " + std::to_string(options.image_size->first) + "x" +
+                   std::to_string(options.image_size->second) +
+                   " is not between 1 and 100000 pixels a side");
+  }
+  CameraFormat format = options.format;
+  if (format == CameraFormat::kAuto) format = DetectCameraFormat(path);
+  const bool folder = fs::is_directory(path, error);
+  if (folder && format != CameraFormat::kColmap && format != CameraFormat::kOpenCv) {
+    Fail(path, "a folder; the " + ToString(format) +
+                   " format is a file (a folder holds a COLMAP model or OpenCV calibration "
+                   "files)");
+  }
+  switch (format) {
+    case CameraFormat::kPoseinit: {
+      RequireFile(path);
+      return ReadYaml(path, options);
+    }
+    case CameraFormat::kMiddlebury:
+      RequireFile(path);
+      return ReadMiddlebury(path, options);
+    case CameraFormat::kMatrixBlocks:
+      RequireFile(path);
+      return ReadMatrices(path);
+    case CameraFormat::kProjectionList: return ReadProjectionList(path, options);
+    case CameraFormat::kColmap: return ReadColmap(path, options);
+    case CameraFormat::kOpenCv: return ReadOpenCvCalibration(path, options);
+    case CameraFormat::kToml: return ReadToml(path, options);
+    case CameraFormat::kAuto: break;
+  }
+  Fail(path, "unknown camera file type (poseinit YAML/XML, Middlebury *_par.txt, projection "
+             "matrices .txt, a COLMAP model, OpenCV calibration YAML/XML or anipose/Pose2Sim "
+             "TOML; --camera-format names one)");
 }
 
 CameraSet ReadCameraSet(const std::string& path) {
-  RequireFile(path);
-  const std::string name = Lower(fs::path(path).filename().string());
-  if (EndsWith(name, ".yaml") || EndsWith(name, ".yml") || EndsWith(name, ".xml")) {
-    return ReadYaml(path);
-  }
-  if (EndsWith(name, "_par.txt")) return ReadMiddlebury(path);
-  if (EndsWith(name, ".txt")) {
-    return LooksLikeMiddlebury(path) ? ReadMiddlebury(path) : ReadMatrices(path);
-  }
-  Fail(path, "unknown camera file type (expected .yaml, .yml, .xml, a Middlebury "
-             "*_par.txt or a projection-matrix .txt)");
+  return ReadCameraSet(path, CameraReadOptions());
 }
+
+namespace {
+
+// A double that reads back exactly and that every YAML reader takes as a
+// real: 17 significant digits, always with a '.' ("1.0e+20", not "1e+20",
+// which YAML 1.1 readers take as a string).
+std::string YamlReal(double value) {
+  char number[40];
+  std::snprintf(number, sizeof(number), "%.17g", value);
+  std::string text = number;
+  if (text.find_first_of(".na") != std::string::npos) return text;  // also nan, inf
+  const size_t e = text.find('e');
+  if (e == std::string::npos) return text + ".0";
+  return text.substr(0, e) + ".0" + text.substr(e);
+}
+
+// A double-quoted YAML string (so that "yes", "001" or "null" stay strings).
+std::string YamlString(const std::string& path, const std::string& where,
+                       const std::string& value) {
+  std::string out = "\"";
+  for (const char c : value) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      Fail(path, where + ": a name or image with a control character cannot be written");
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string YamlSequence(const double* values, int count) {
+  std::string out = "[";
+  for (int i = 0; i < count; ++i) out += (i == 0 ? "" : ", ") + YamlReal(values[i]);
+  return out + "]";
+}
+
+// poseinit's YAML, written here rather than by cv::FileStorage so that a
+// standard YAML reader also reads it: a "%YAML 1.1" directive (OpenCV reads
+// any "%YAML 1.x"; its own "%YAML:1.0" is no YAML), matrices as flat
+// row-major sequences (no !!opencv-matrix tag), strings double-quoted.
+std::string CameraSetYaml(const std::string& path, const CameraSet& cameras) {
+  std::ostringstream out;
+  out << "%YAML 1.1\n---\n"
+         "# poseinit camera set (schema_version 1).\n"
+         "# x_camera = R x_world + t; the camera looks along +z, image x right, y down;\n"
+         "# pixel (0, 0) is the centre of the top-left pixel. K = [fx 0 cx; 0 fy cy; 0 0 1]\n"
+         "# in pixels, K, R (3x3) and t (3x1) row-major; distortion: OpenCV's k1 k2 p1 p2\n"
+         "# [k3 [k4 k5 k6]]; image: the silhouette, relative to this file's folder.\n";
+  out << "schema_version: " << kSchemaVersion << "\n";
+  if (cameras.up) out << "up: " << YamlSequence(cameras.up->data(), 3) << "\n";
+  out << "cameras:\n";
+  for (size_t i = 0; i < cameras.cameras.size(); ++i) {
+    const Camera& camera = cameras.cameras[i];
+    const std::string where = CameraLabel(i, camera.name);
+    const Eigen::Matrix3d k = camera.K();
+    double kk[9], r[9];
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        kk[3 * a + b] = k(a, b);
+        r[3 * a + b] = camera.camera_from_world_rotation(a, b);
+      }
+    }
+    out << "  - name: " << YamlString(path, where, camera.name) << "\n";
+    out << "    image: " << YamlString(path, where, camera.image) << "\n";
+    out << "    width: " << camera.width << "\n";
+    out << "    height: " << camera.height << "\n";
+    out << "    K: " << YamlSequence(kk, 9) << "\n";
+    out << "    distortion: "
+        << YamlSequence(camera.distortion.data(), static_cast<int>(camera.distortion.size()))
+        << "\n";
+    out << "    R: " << YamlSequence(r, 9) << "\n";
+    out << "    t: " << YamlSequence(camera.camera_from_world_translation.data(), 3) << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace
 
 void WriteCameraSet(const std::string& path, const CameraSet& cameras) {
   const std::string name = Lower(fs::path(path).filename().string());
@@ -1098,6 +1299,10 @@ void WriteCameraSet(const std::string& path, const CameraSet& cameras) {
   }
   if (cameras.up && !(cameras.up->allFinite() && cameras.up->norm() > 0)) {
     Fail(path, "up: not a finite non-zero vector");
+  }
+  if (!EndsWith(name, ".xml")) {
+    WriteFileBytes(path, CameraSetYaml(path, cameras));
+    return;
   }
   // Written in memory, then one checked write (OpenCV does not report a
   // failed write, and would log its own message for a path it cannot open).
@@ -1184,8 +1389,8 @@ void WriteProjectionMatrices(const std::string& path, const CameraSet& cameras) 
   WriteFileBytes(path, out.str());
 }
 
-Camera CameraFromProjectionMatrix(const Eigen::Matrix<double, 3, 4>& projection, int width,
-                                  int height) {
+Camera camera_internal::DecomposeProjectionMatrix(const Eigen::Matrix<double, 3, 4>& projection,
+                                                 int width, int height) {
   if (!projection.allFinite()) {
     throw std::invalid_argument("projection matrix: not finite");
   }
@@ -1220,7 +1425,12 @@ Camera CameraFromProjectionMatrix(const Eigen::Matrix<double, 3, 4>& projection,
     rotation.row(i) = row.transpose() / upper(i, i);
   }
   const Eigen::Vector3d translation = upper.triangularView<Eigen::Upper>().solve(p.col(3));
-  Camera camera = CameraFromKRt(upper, rotation, translation, width, height);
+  return CameraFromKRt(upper, rotation, translation, width, height);
+}
+
+Camera CameraFromProjectionMatrix(const Eigen::Matrix<double, 3, 4>& projection, int width,
+                                  int height) {
+  Camera camera = DecomposeProjectionMatrix(projection, width, height);
   std::string why;
   if (!camera.Check(&why)) throw std::invalid_argument(why);
   return camera;
