@@ -9,6 +9,7 @@
 #include "poseinit/core/weighted_tree.h"
 #include "poseinit/visualhull/hull.h"
 #include "poseinit/visualhull/mesh_io.h"
+#include "poseinit/visualhull/silhouette_set.h"
 
 namespace poseinit {
 
@@ -41,6 +42,32 @@ void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull);
 /// AddSilhouetteNoiseOptions, --hull-offset and --hull-noisy-offset (label,
 /// label-mesh, evaluate).
 void AddLabelHullOptions(CLI::App* app, HullOptions* hull);
+
+/// How a silhouette set is found and read (hull, label, cameras check):
+/// --masks DIR_OR_GLOB (SilhouetteSetReadOptions::masks: masks apart from
+/// the cameras, paired by name stem or order), --camera-format NAME
+/// (CameraReadOptions::format: auto, poseinit, middlebury, matrices,
+/// projections, colmap, opencv, toml), --image-size WxH
+/// (CameraReadOptions::image_size), --max-image-pixels and --confine.
+/// The option values are parsed as they are read (a bad one is CLI11's
+/// one-line error); nothing to finish after parsing.
+void AddSilhouetteReadOptions(CLI::App* app, SilhouetteSetReadOptions* read);
+
+/// The mask and volume options shared by hull and label, with the same
+/// names and defaults: --threshold N (given: MaskReadOptions::threshold for
+/// every mask; default: automatic, 0 for binary masks and Otsu's for the
+/// others), --dilate N, --erode N (SilhouetteSetReadOptions), --outside
+/// empty|occupied (default empty), --min-views N (default 2), --bbox
+/// xmin,ymin,zmin,xmax,ymax,zmax (HullOptions) and --skip-bad-views. (The
+/// commands add --fill-holes and --max-misses with
+/// AddSilhouetteNoiseOptions.) Sets read->mask.automatic_threshold.
+void AddMaskAndVolumeOptions(CLI::App* app, SilhouetteSetReadOptions* read, HullOptions* hull);
+
+/// What a command prints on stdout about a set read, one line ending in a
+/// newline: "PATH: 16 views (1 left out), masks by order from DIR,
+/// threshold: Otsu, 37..52 over 16 views". (The warnings of the views left
+/// out: SkippedViewWarnings, on stderr.)
+std::string SetSummaryLine(const SilhouetteSet& set, const SilhouetteSetReadOptions& read);
 
 /// --max-mesh-vertices and --max-mesh-faces (skeleton, render, label-mesh):
 /// the mesh readers' size limits.

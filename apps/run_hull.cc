@@ -12,7 +12,6 @@
 #include "commands.h"
 #include "poseinit/visualhull/hull.h"
 #include "poseinit/visualhull/mesh_io.h"
-#include "poseinit/visualhull/noise.h"
 #include "poseinit/visualhull/silhouette_set.h"
 
 namespace poseinit {
@@ -29,9 +28,6 @@ int RunHull(int argc, char** argv) {
   std::string out_path;
   HullOptions options;
   SilhouetteSetReadOptions read_options;
-  MaskReadOptions& mask_options = read_options.mask;
-  std::vector<double> bbox;
-  std::string outside = ToString(options.outside);
   app.add_option("VIEWS_DIR", views_path,
                  "silhouette set: a folder (cameras.yaml, else the only *.yaml / "
                  "*.yml, else the only *_par.txt) or a camera file")
@@ -49,35 +45,8 @@ int RunHull(int argc, char** argv) {
           ->check(CLI::PositiveNumber);
   resolution->excludes(voxel);
   voxel->excludes(resolution);
-  app.add_option("--bbox", bbox,
-                 "working volume xmin,ymin,zmin,xmax,ymax,zmax (default: found from "
-                 "the silhouettes)")
-      ->delimiter(',')
-      ->expected(6);
-  app.add_option("--threshold", mask_options.threshold,
-                 "a pixel is foreground when its value (largest channel) is greater "
-                 "than this, 0..254")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 254));
+  AddMaskAndVolumeOptions(&app, &read_options, &options);
   AddSilhouetteNoiseOptions(&app, &options);
-  int dilate = 0;
-  int erode = 0;
-  app.add_option("--dilate", dilate,
-                 "clean the masks: dilate them by this many pixels (before --erode)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000));
-  app.add_option("--erode", erode, "clean the masks: then erode them by this many pixels")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000));
-  app.add_option("--outside", outside,
-                 "a voxel projecting outside an image counts as 'empty' (subjects "
-                 "inside every image) or 'occupied' (unknown: subjects leaving some "
-                 "images)")
-      ->capture_default_str();
-  app.add_option("--min-views", options.min_views,
-                 "with --outside occupied: images a voxel must project into")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
   app.add_option("--smooth", options.smoothing_iterations,
                  "Taubin smoothing iterations of the mesh")
       ->capture_default_str()
@@ -105,13 +74,7 @@ int RunHull(int argc, char** argv) {
                  "most voxels of the grid; a larger one is refused before it is allocated")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{1000}, int64_t{2147483647}));
-  app.add_option("--max-image-pixels", read_options.max_image_pixels,
-                 "most pixels of one silhouette image, checked from its header")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_flag("--confine", read_options.confine_to_folder,
-               "refuse images whose path resolves (symbolic links followed) outside the "
-               "camera file's folder (for services reading uploaded sets)");
+  AddSilhouetteReadOptions(&app, &read_options);
   app.add_option("--threads", options.num_threads, "threads (0: one per core)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
@@ -124,13 +87,6 @@ int RunHull(int argc, char** argv) {
       "--outside occupied.");
   POSEINIT_PARSE(app, argc, argv);
 
-  if (!ParseOutsidePolicy(outside, &options.outside)) {
-    throw std::invalid_argument("--outside: '" + outside + "' is neither 'empty' nor 'occupied'");
-  }
-  if (!bbox.empty()) {
-    options.bbox = Eigen::AlignedBox3d(Eigen::Vector3d(bbox[0], bbox[1], bbox[2]),
-                                       Eigen::Vector3d(bbox[3], bbox[4], bbox[5]));
-  }
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument(why);
   std::string ext = std::filesystem::path(out_path).extension().string();
@@ -142,22 +98,10 @@ int RunHull(int argc, char** argv) {
   }
 
   SilhouetteSet set = ReadSilhouetteSet(views_path, read_options);
-  for (size_t i = 0; i < set.masks.size(); ++i) {
-    if (dilate > 0) {
-      SilhouetteNoiseOptions grow;
-      grow.dilate_pixels = dilate;
-      set.masks[i] = AddSilhouetteNoise(set.masks[i], grow);
-    }
-    if (erode > 0) {
-      SilhouetteNoiseOptions shrink;
-      shrink.erode_pixels = erode;
-      set.masks[i] = AddSilhouetteNoise(set.masks[i], shrink);
-    }
-  }
+  std::cerr << SkippedViewWarnings(set.camera_file, set.skipped);
   const HullResult hull = CarveVisualHull(set.cameras, set.masks, options);
   WriteMesh(out_path, hull.mesh);
-  std::cout << set.camera_file << ": " << set.masks.size() << " views\n"
-            << HullSummary(hull) << "wrote " << out_path << "\n";
+  std::cout << SetSummaryLine(set, read_options) << HullSummary(hull) << "wrote " << out_path << "\n";
   return 0;
 }
 

@@ -127,6 +127,14 @@ LabelOptions Finish(CommonOptions* o) {
 
 void PrintResult(std::ostream& out, const LabelResult& result, const std::string& dir) {
   out << result.source << ":\n";
+  if (result.silhouettes) {
+    const SilhouetteSetRecord& set = *result.silhouettes;
+    out << "  " << set.view_indices.size() << " views";
+    if (!set.skipped.empty()) out << " (" << set.skipped.size() << " left out)";
+    if (!set.options.masks.empty()) out << ", masks " << set.pairing << " from " << set.options.masks;
+    if (!set.threshold_summary.empty()) out << ", " << set.threshold_summary;
+    out << "\n";
+  }
   for (const PartLabel& label : result.labels) {
     out << "  " << std::left << std::setw(11) << label.name << std::right;
     if (label.found) {
@@ -164,6 +172,11 @@ void WarnIfPoorFit(const LabelResult& result) {
        << "%): the shape may not be a body the model can match (limbs missing, merged "
           "or stubs); the labels are unreliable\n";
   std::cerr << line.str();
+}
+
+// Prints the warning line of each view left out of a set just read.
+void WarnSkippedViews(const SilhouetteSet& set) {
+  std::cerr << SkippedViewWarnings(set.camera_file, set.skipped) << std::flush;
 }
 
 // The frames of a sequence: sub-folders of `dir` whose names match `glob`.
@@ -405,7 +418,7 @@ int RunSequence(const std::string& dir, const std::string& glob, const std::stri
 // One frame of a sequence, in its worker process (RunSequence).
 int RunSequenceFrame(const std::string& dir, const std::string& frame,
                      const std::string& out_dir, LabelOptions options, bool overlays,
-                     int memory_limit_mib) {
+                     int memory_limit_mib, SilhouetteSetReadOptions read) {
   // The worker dies with its sequence (kill -9 of the sequence stops it).
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
 #if defined(__SANITIZE_ADDRESS__)
@@ -442,8 +455,12 @@ int RunSequenceFrame(const std::string& dir, const std::string& frame,
         std::raise(SIGSEGV);
       }
     }
-    const LabelResult result =
-        LabelSilhouetteFolder(dir + "/" + frame, frame_out, options, overlays);
+    // A relative --masks is a folder or glob inside each frame's folder.
+    if (!read.masks.empty() && fs::path(read.masks).is_relative()) {
+      read.masks = (fs::path(dir) / frame / read.masks).string();
+    }
+    const LabelResult result = LabelSilhouetteFolder(dir + "/" + frame, frame_out, options,
+                                                     overlays, read, WarnSkippedViews);
     WarnIfPoorFit(result);
   } catch (const std::exception& error) {
     // std::bad_alloc, or OpenCV's allocator's own (-4: Insufficient memory).
@@ -504,21 +521,24 @@ int RunLabel(int argc, char** argv) {
   app.add_option("--frame", frame,
                  "internal: one frame of a --frames sequence, run by its worker process")
       ->group("");
-  bool confine = false;
-  app.add_flag("--confine", confine,
-               "refuse images whose path resolves (symbolic links followed) outside the "
-               "camera file's folder (for services reading uploaded sets)");
+  SilhouetteSetReadOptions read;
+  AddSilhouetteReadOptions(&app, &read);
+  AddMaskAndVolumeOptions(&app, &read, &common.label.hull);
   AddCommonOptions(&app, &common);
+  app.footer(
+      "With --frames, a relative --masks is a folder or glob inside each frame's folder.");
   POSEINIT_PARSE(app, argc, argv);
   const LabelOptions options = Finish(&common);
-  if (confine && (frames.empty() || !frame.empty())) {
-    SilhouetteSetReadOptions confined;
-    confined.confine_to_folder = true;
+  if (read.confine_to_folder && (frames.empty() || !frame.empty())) {
+    SilhouetteSetReadOptions confined = read;
+    if (!frame.empty() && !confined.masks.empty() && fs::path(confined.masks).is_relative()) {
+      confined.masks = (fs::path(path) / frame / confined.masks).string();
+    }
     SilhouetteSetImages(frame.empty() ? path : path + "/" + frame, confined);
   }
   if (!frames.empty() && !frame.empty()) {
     return RunSequenceFrame(path, frame, out_dir, options, !common.no_overlays,
-                            frame_memory_limit);
+                            frame_memory_limit, read);
   }
   if (!frame.empty()) throw std::invalid_argument("--frame: only with --frames");
   if (!frames.empty()) {
@@ -526,7 +546,8 @@ int RunLabel(int argc, char** argv) {
                        std::vector<std::string>(argv + 1, argv + argc));
   }
   const OutputFolderLock lock(out_dir);
-  const LabelResult result = LabelSilhouetteFolder(path, out_dir, options, !common.no_overlays);
+  const LabelResult result = LabelSilhouetteFolder(path, out_dir, options, !common.no_overlays,
+                                                   read, WarnSkippedViews);
   PrintResult(std::cout, result, out_dir);
   WarnIfPoorFit(result);
   return 0;

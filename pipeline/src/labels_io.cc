@@ -52,6 +52,10 @@ Json OptionsJson(const LabelOptions& o) {
   json["cost"] = ToString(o.cost);
   json["up_prior"] = o.up_prior;
   json["hull"] = {{"resolution", o.hull.resolution},
+                  {"fill_holes_area", o.hull.fill_holes_area},
+                  {"bbox", o.hull.bbox ? Json::array({Point(o.hull.bbox->min()),
+                                                      Point(o.hull.bbox->max())})
+                                       : Json(nullptr)},
                   {"voxel_size", o.hull.voxel_size},
                   {"outside", ToString(o.hull.outside)},
                   {"min_views", o.hull.min_views},
@@ -262,9 +266,10 @@ std::vector<std::pair<std::string, RgbImage>> OverlayImages(
     } else {
       background = MaskToRgb(view.silhouette);
     }
+    const int index = view.index >= 0 ? view.index : static_cast<int>(i);
     char name[32];
-    std::snprintf(name, sizeof(name), "overlay_%02d.png", static_cast<int>(i));
-    drawing.caption = "view " + std::to_string(i) +
+    std::snprintf(name, sizeof(name), "overlay_%02d.png", index);
+    drawing.caption = "view " + std::to_string(index) +
                       (view.camera.name.empty() ? "" : " (" + view.camera.name + ")");
     images.emplace_back(name, DrawOverlay(view.camera, background, drawing));
     sheet.push_back(images.back().second);
@@ -361,7 +366,38 @@ Json LabelsJsonObject(const LabelResult& result) {
                                   {"reduced", result.preparation->reduced},
                                   {"input_precondition", result.preparation->input_problem}};
   }
+  Json skipped = Json::array();
+  if (result.silhouettes) {
+    const SilhouetteSetRecord& set = *result.silhouettes;
+    Json views = Json::array();
+    for (size_t v = 0; v < set.view_indices.size(); ++v) {
+      Json view = {{"index", set.view_indices[v]},
+                   {"image", v < set.images.size() ? set.images[v] : std::string()}};
+      if (v < set.thresholds.size()) {
+        view["threshold"] = set.thresholds[v].threshold;
+        view["threshold_source"] = set.thresholds[v].source;
+        view["alpha"] = set.thresholds[v].alpha;
+        view["bits"] = set.thresholds[v].bits;
+      }
+      views.push_back(view);
+    }
+    source["silhouettes"] = {{"camera_file", set.camera_file},
+                             {"cameras", set.num_cameras},
+                             {"views_used", set.view_indices.size()},
+                             {"masks", set.options.masks.empty() ? Json(nullptr)
+                                                                 : Json(set.options.masks)},
+                             {"pairing", set.pairing},
+                             {"threshold", set.threshold_summary},
+                             {"views", views}};
+    for (const SkippedView& view : set.skipped) {
+      skipped.push_back({{"index", view.index},
+                         {"name", view.name},
+                         {"image", view.image},
+                         {"reason", view.reason}});
+    }
+  }
   json["source"] = source;
+  json["skipped_views"] = skipped;
   Json added = Json::array();
   const std::set<int> contacts(result.contact_leaves.begin(), result.contact_leaves.end());
   for (const int id : result.tree.added_leaves) {
@@ -379,6 +415,21 @@ Json LabelsJsonObject(const LabelResult& result) {
                         {"added_leaves", added}};
   json["pattern"] = Json::parse(TreeToJson(result.pattern, -1));
   json["options"] = OptionsJson(result.options);
+  if (result.silhouettes) {
+    const SilhouetteSetReadOptions& read = result.silhouettes->options;
+    const auto& size = read.cameras.image_size;
+    json["options"]["silhouettes"] = {
+        {"masks", read.masks.empty() ? Json(nullptr) : Json(read.masks)},
+        {"camera_format", ToString(read.cameras.format)},
+        {"image_size", size ? Json::array({size->first, size->second}) : Json(nullptr)},
+        {"threshold", read.mask.automatic_threshold ? Json("automatic")
+                                                    : Json(read.mask.threshold)},
+        {"dilate", read.dilate_pixels},
+        {"erode", read.erode_pixels},
+        {"skip_bad_views", read.skip_bad_views},
+        {"max_image_pixels", read.max_image_pixels},
+        {"confine", read.confine_to_folder}};
+  }
   return json;
 }
 
@@ -538,13 +589,17 @@ OutputFolderLock::~OutputFolderLock() {
 }
 
 LabelResult LabelSilhouetteFolder(const std::string& path, const std::string& out_dir,
-                                  const LabelOptions& options, bool overlays) {
+                                  const LabelOptions& options, bool overlays,
+                                  const SilhouetteSetReadOptions& read,
+                                  const std::function<void(const SilhouetteSet&)>& on_read) {
   const auto start = std::chrono::steady_clock::now();
-  const SilhouetteSet set = ReadSilhouetteSet(path);
+  SilhouetteSet set = ReadSilhouetteSet(path, read);
+  if (on_read) on_read(set);
   const double read_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
           .count();
   LabelResult result = LabelSilhouettes(set, path, options);
+  result.silhouettes = RecordOf(set, read);
   result.timings_ms.insert(result.timings_ms.begin(), {"read", read_ms});
   WriteLabelOutputs(out_dir, &result, ViewsOf(set), overlays);
   return result;
@@ -556,6 +611,7 @@ std::vector<OverlayView> ViewsOf(const SilhouetteSet& set) {
     OverlayView view;
     view.camera = set.cameras.cameras[i];
     view.silhouette = set.masks[i];
+    if (i < set.view_indices.size()) view.index = set.view_indices[i];
     views.push_back(std::move(view));
   }
   return views;

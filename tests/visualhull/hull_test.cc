@@ -1100,12 +1100,18 @@ TEST(SilhouetteSet, MissingOrWrongImagesAreClearErrors) {
   EXPECT_NE(size.find("320x240"), std::string::npos) << size;
   EXPECT_NE(size.find("640x480"), std::string::npos) << size;
 
-  // An empty silhouette reads, and the carve names it.
+  // An empty silhouette is a bad view (--skip-bad-views would leave it out).
   WriteMask((dir / cameras.cameras[2].image).string(), Mask(640, 480));
-  const SilhouetteSet set = ReadSilhouetteSet(dir.string());
-  const std::string empty = ErrorOf([&] { CarveVisualHull(set.cameras, set.masks); });
-  EXPECT_NE(empty.find("view 2 (cam02"), std::string::npos) << empty;
+  const std::string empty = ErrorOf([&] { ReadSilhouetteSet(dir.string()); });
+  EXPECT_NE(empty.find("camera #2 (cam02)"), std::string::npos) << empty;
   EXPECT_NE(empty.find("empty"), std::string::npos) << empty;
+  EXPECT_NE(empty.find("--skip-bad-views"), std::string::npos) << empty;
+  // And the carve, given one, names it too.
+  std::vector<Mask> masks = RenderSilhouettes(MakeIcosphere(3, 0.4, kCentre), cameras);
+  masks[2] = Mask(640, 480);
+  const std::string carved = ErrorOf([&] { CarveVisualHull(cameras, masks); });
+  EXPECT_NE(carved.find("view 2 (cam02"), std::string::npos) << carved;
+  EXPECT_NE(carved.find("empty"), std::string::npos) << carved;
 }
 
 }  // namespace

@@ -337,62 +337,7 @@ int64_t Mask::CountForeground() const {
   return count;
 }
 
-bool MaskReadOptions::Check(std::string* why) const {
-  if (threshold < 0 || threshold > 254) {
-    if (why) {
-      *why = "threshold must be in 0..254, not " + std::to_string(threshold);
-    }
-    return false;
-  }
-  return true;
-}
-
-Mask ReadMask(const std::string& path, const MaskReadOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) throw std::invalid_argument(path + ": " + why);
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) {
-    throw std::invalid_argument(path + (std::filesystem::exists(path, error)
-                                            ? ": not a regular file"
-                                            : ": no such file"));
-  }
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  } catch (const cv::Exception& error) {
-    throw std::invalid_argument(path + ": not a readable image (" +
-                                error.what() + ")");
-  }
-  if (image.empty()) {
-    throw std::invalid_argument(
-        path + ": missing, or not an image OpenCV can read");
-  }
-  if (image.depth() != CV_8U && image.depth() != CV_16U) {
-    throw std::invalid_argument(path +
-                                ": unsupported pixel depth (8 or 16 bits "
-                                "per channel are read)");
-  }
-  const double threshold =
-      image.depth() == CV_16U ? options.threshold * 257.0 : options.threshold;
-  Mask mask(image.cols, image.rows);
-  const int channels = image.channels();
-  // Colour: the largest of the colour channels (BGR; alpha ignored).
-  const int colour_channels = channels == 4 ? 3 : channels;
-  for (int y = 0; y < image.rows; ++y) {
-    for (int x = 0; x < image.cols; ++x) {
-      double value = 0;
-      for (int ch = 0; ch < colour_channels; ++ch) {
-        const double channel =
-            image.depth() == CV_8U
-                ? image.ptr<uint8_t>(y)[x * channels + ch]
-                : image.ptr<uint16_t>(y)[x * channels + ch];
-        value = std::max(value, channel);
-      }
-      mask.Set(x, y, value > threshold);
-    }
-  }
-  return mask;
-}
+// MaskReadOptions::Check and ReadMask: silhouette.cc.
 
 void WriteMask(const std::string& path, const Mask& mask) {
   if (mask.width <= 0 || mask.height <= 0 ||

@@ -1,6 +1,8 @@
 // Copyright poseinit authors. Silhouette clean-up before carving.
 #include "poseinit/visualhull/silhouette.h"
 
+#include "poseinit/visualhull/noise.h"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -85,6 +87,41 @@ bool PnmSize(const std::string& head, int64_t* width, int64_t* height) {
   return true;
 }
 
+// The size in a TIFF's first image file directory (tags ImageWidth 256
+// and ImageLength 257, SHORT or LONG); false when it is not found within
+// the file. BigTIFF (version 43) is left to OpenCV (`*big`).
+bool TiffSize(std::ifstream& in, std::uintmax_t bytes, const unsigned char* h,
+              int64_t* width, int64_t* height, bool* big) {
+  const bool little = h[0] == 'I';
+  const auto u16 = [little](const unsigned char* p) -> uint32_t {
+    return little ? (p[0] | (p[1] << 8)) : ((p[0] << 8) | p[1]);
+  };
+  const auto u32 = [little](const unsigned char* p) -> uint32_t {
+    return little ? LittleEndian32(p) : BigEndian32(p);
+  };
+  *big = u16(h + 2) == 43;
+  if (*big) return false;
+  const std::uintmax_t ifd = u32(h + 4);
+  if (ifd < 8 || ifd + 2 > bytes) return false;
+  unsigned char count_bytes[2];
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(ifd));
+  if (!in.read(reinterpret_cast<char*>(count_bytes), 2)) return false;
+  const uint32_t count = u16(count_bytes);
+  *width = *height = -1;
+  for (uint32_t e = 0; e < count && ifd + 2 + 12 * (e + 1) <= bytes; ++e) {
+    unsigned char entry[12];
+    if (!in.read(reinterpret_cast<char*>(entry), 12)) return false;
+    const uint32_t tag = u16(entry);
+    const uint32_t type = u16(entry + 2);
+    if (tag != 256 && tag != 257) continue;
+    if (type != 3 && type != 4) return false;
+    const int64_t value = type == 3 ? u16(entry + 8) : u32(entry + 8);
+    (tag == 256 ? *width : *height) = value;
+  }
+  return *width >= 0 && *height >= 0;
+}
+
 }  // namespace
 
 ImageHeader CheckImageFile(const std::string& path, int64_t max_pixels) {
@@ -129,6 +166,20 @@ ImageHeader CheckImageFile(const std::string& path, int64_t max_pixels) {
     header.format = "PNM";
     if (!PnmSize(head, &header.width, &header.height)) {
       throw std::invalid_argument(path + ": a PNM image with a malformed header");
+    }
+  } else if (head.size() >= 8 && ((h[0] == 'I' && h[1] == 'I' && h[2] == 42 && h[3] == 0) ||
+                                    (h[0] == 'M' && h[1] == 'M' && h[2] == 0 &&
+                                     (h[3] == 42 || h[3] == 43)) ||
+                                    (h[0] == 'I' && h[1] == 'I' && h[2] == 43 && h[3] == 0))) {
+    header.format = "TIFF";
+    bool big = false;
+    if (!TiffSize(in, bytes, h, &header.width, &header.height, &big)) {
+      if (!big) {
+        throw std::invalid_argument(path +
+                                    ": a TIFF without its image size in its first directory "
+                                    "(a damaged file)");
+      }
+      return ImageHeader();  // BigTIFF: the size is checked after decoding
     }
   } else {
     in.close();
@@ -176,6 +227,128 @@ ImageHeader CheckImageFile(const std::string& path, int64_t max_pixels) {
     }
   }
   return header;
+}
+
+bool MaskReadOptions::Check(std::string* why) const {
+  if (threshold < 0 || threshold > 254) {
+    if (why) *why = "threshold must be in 0..254, not " + std::to_string(threshold);
+    return false;
+  }
+  return true;
+}
+
+Mask ReadMask(const std::string& path, const MaskReadOptions& options, MaskReadInfo* info) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument(path + ": " + why);
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    throw std::invalid_argument(path + (std::filesystem::exists(path, error)
+                                            ? ": not a regular file"
+                                            : ": no such file"));
+  }
+  cv::Mat image;
+  try {
+    image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(path + ": not a readable image (" + e.what() + ")");
+  }
+  if (image.empty()) {
+    throw std::invalid_argument(path + ": missing, or not an image OpenCV can read");
+  }
+  if (image.depth() != CV_8U && image.depth() != CV_16U) {
+    throw std::invalid_argument(path +
+                                ": unsupported pixel depth (8 or 16 bits per channel are read)");
+  }
+  const bool deep = image.depth() == CV_16U;
+  const int channels = image.channels();
+  MaskReadInfo read;
+  read.bits = deep ? 16 : 8;
+  // The value: a varying alpha, else the largest colour channel.
+  cv::Mat value;
+  if (channels == 2 || channels == 4) {
+    cv::Mat alpha;
+    cv::extractChannel(image, alpha, channels - 1);
+    double low = 0, high = 0;
+    cv::minMaxLoc(alpha, &low, &high);
+    if (low != high) {
+      value = alpha;
+      read.alpha = true;
+    }
+  }
+  if (!read.alpha) {
+    const int colour_channels = channels == 4 ? 3 : channels == 2 ? 1 : channels;
+    cv::extractChannel(image, value, 0);
+    for (int ch = 1; ch < colour_channels; ++ch) {
+      cv::Mat channel;
+      cv::extractChannel(image, channel, ch);
+      value = cv::max(value, channel);
+    }
+  }
+  if (!options.automatic_threshold) {
+    read.threshold = options.threshold;
+    read.source = "given";
+  } else {
+    // Binary: at most two values, 0 and one of 1, 255 (and 65535).
+    std::vector<bool> seen(deep ? 65536 : 256, false);
+    int distinct = 0;
+    int other = 0;
+    for (int y = 0; y < value.rows && distinct <= 2; ++y) {
+      for (int x = 0; x < value.cols; ++x) {
+        const int v = deep ? value.ptr<uint16_t>(y)[x] : value.ptr<uint8_t>(y)[x];
+        if (seen[v]) continue;
+        seen[v] = true;
+        if (++distinct > 2) break;
+        if (v != 0) other = v;
+      }
+    }
+    const bool binary = distinct <= 2 && (distinct == 1 || seen[0]) &&
+                        (other == 0 || other == 1 || other == 255 || (deep && other == 65535));
+    if (binary) {
+      read.threshold = 0;
+      read.source = "binary";
+    } else {
+      cv::Mat value8;
+      if (deep) {
+        value.convertTo(value8, CV_8U, 1.0 / 257.0);
+      } else {
+        value8 = value;
+      }
+      cv::Mat unused;
+      const double otsu =
+          cv::threshold(value8, unused, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+      read.threshold = std::clamp(static_cast<int>(otsu), 0, 254);
+      read.source = "otsu";
+    }
+  }
+  Mask mask(image.cols, image.rows);
+  cv::Mat out(image.rows, image.cols, CV_8U, mask.pixels.data());
+  cv::compare(value, deep ? read.threshold * 257.0 : static_cast<double>(read.threshold), out,
+              cv::CMP_GT);
+  if (out.data != mask.pixels.data()) {
+    throw std::logic_error("ReadMask: the comparison reallocated its output");
+  }
+  if (info) *info = read;
+  return mask;
+}
+
+Mask DilateErodeMask(const Mask& mask, int dilate_pixels, int erode_pixels) {
+  if (dilate_pixels < 0 || erode_pixels < 0) {
+    throw std::invalid_argument("dilate and erode must be >= 0, not " +
+                                std::to_string(dilate_pixels) + " and " +
+                                std::to_string(erode_pixels));
+  }
+  Mask cleaned = mask;
+  if (dilate_pixels > 0) {
+    SilhouetteNoiseOptions grow;
+    grow.dilate_pixels = dilate_pixels;
+    cleaned = AddSilhouetteNoise(cleaned, grow);
+  }
+  if (erode_pixels > 0) {
+    SilhouetteNoiseOptions shrink;
+    shrink.erode_pixels = erode_pixels;
+    cleaned = AddSilhouetteNoise(cleaned, shrink);
+  }
+  return cleaned;
 }
 
 Mask FillSmallHoles(const Mask& mask, int max_area) {

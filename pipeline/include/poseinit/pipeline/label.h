@@ -228,6 +228,10 @@ struct LabelResult {
   /// extremity). When trees with ground contacts won, the fits to all the
   /// candidates with them.
   std::vector<ModelFit> height_fits;
+  /// Silhouette input read from files (LabelSilhouetteFolder): its views,
+  /// masks and thresholds, the views left out and the read options; unset
+  /// otherwise.
+  std::optional<SilhouetteSetRecord> silhouettes;
   /// The options used.
   LabelOptions options;
   StageTimings timings_ms;

@@ -3,6 +3,7 @@
 // 'poseinit inspect' prints.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,12 @@ namespace poseinit {
 /// null}}, "confidence", "alignment" (the certificate, as AlignmentToJson),
 /// "data_tree" (as DataTreeJson: tree JSON with radii and polylines),
 /// "subject", "timings_ms" (stage: milliseconds, in order, and "total");
-/// below them "source", "candidates", "pattern", "options". Positions are
+/// below them "source" (for a silhouette set read from files, with
+/// "silhouettes": cameras, views, pairing, threshold, per view its camera,
+/// mask and threshold), "skipped_views" (always; [] when none: index,
+/// name, image, reason of each view left out), "candidates", "pattern",
+/// "options" (with "silhouettes", the read options, for a set read from
+/// files). Positions are
 /// in the input's frame and units; a label's is its data vertex's, but for
 /// a head moved off a loop cut (PartLabel::position). `indent` < 0: one
 /// line. (WriteLabelOutputs adds "outputs", the files written beside it.)
@@ -41,9 +47,12 @@ struct OverlayView {
   /// An image to draw on instead of the silhouette (e.g. the photo);
   /// optional.
   std::string image_path;
+  /// The view's number in the file name (overlay_NN.png) and caption; < 0:
+  /// its position in the list of views.
+  int index = -1;
 };
 
-/// Writes overlay_NN.png (NN = view index, two digits) for every view and
+/// Writes overlay_NN.png (NN = the view's index, two digits) for every view and
 /// contact_sheet.png into `dir`; returns the paths written. Throws
 /// std::invalid_argument naming a file that cannot be written.
 std::vector<std::string> WriteOverlays(const std::string& dir, const LabelResult& result,
@@ -109,11 +118,16 @@ std::string TemporaryPathFor(const std::string& path);
 void RemoveAbandonedTemporaries(const std::string& dir);
 
 /// One silhouette-set frame as `poseinit label` runs it: ReadSilhouetteSet
-/// of `path` (timed as the stage "read"), LabelSilhouettes, then
-/// WriteLabelOutputs into `out_dir` (with the overlays when `overlays`).
-/// Throws as those do.
-LabelResult LabelSilhouetteFolder(const std::string& path, const std::string& out_dir,
-                                  const LabelOptions& options, bool overlays);
+/// of `path` with `read` (timed as the stage "read"; its record in
+/// LabelResult::silhouettes), LabelSilhouettes, then WriteLabelOutputs into
+/// `out_dir` (with the overlays of the views kept when `overlays`).
+/// `on_read`, when given, is called with the set as soon as it is read
+/// (for the caller to print its warnings before the labelling). Throws as
+/// those do.
+LabelResult LabelSilhouetteFolder(
+    const std::string& path, const std::string& out_dir, const LabelOptions& options,
+    bool overlays, const SilhouetteSetReadOptions& read = {},
+    const std::function<void(const SilhouetteSet&)>& on_read = nullptr);
 
 /// The views to draw for a silhouette set (its cameras and masks).
 std::vector<OverlayView> ViewsOf(const SilhouetteSet& set);

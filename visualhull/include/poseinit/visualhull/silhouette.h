@@ -45,16 +45,37 @@ struct Mask {
   int64_t CountForeground() const;
 };
 
-/// How ReadMask turns an image into a mask.
+/// How ReadMask turns an image into a mask. The image's value at a pixel
+/// is its alpha when it has an alpha channel that is not constant (grey +
+/// alpha, BGRA), else its largest colour channel (grey: its only one).
 struct MaskReadOptions {
   /// A pixel is foreground when its value is greater than this (0..255; for
-  /// 16-bit images compared against threshold * 257). Colour images use
-  /// their largest channel; an alpha channel is ignored. The default 0 makes
+  /// 16-bit images compared against threshold * 257). The default 0 makes
   /// every non-zero pixel foreground.
   int threshold = 0;
+  /// True: `threshold` is used only for binary images (values 0 and one of
+  /// 1, 255 or 65535, or a single such value); any other image (soft
+  /// masks: matting, JPEG residue, a photo) is thresholded at Otsu's
+  /// threshold of its values (cv::THRESH_OTSU on the 8-bit value, 16-bit
+  /// values divided by 257), and the binary ones at 0. The command lines'
+  /// default unless --threshold is given.
+  bool automatic_threshold = false;
 
   /// False, with the reason, unless 0 <= threshold <= 254.
   bool Check(std::string* why = nullptr) const;
+};
+
+/// How ReadMask read one image (for the printout and labels.json).
+struct MaskReadInfo {
+  /// The threshold applied (0..254, on the 8-bit scale).
+  int threshold = 0;
+  /// Where it came from: "given" (MaskReadOptions::threshold, not
+  /// automatic), "binary" (automatic, a binary image: 0) or "otsu".
+  std::string source = "given";
+  /// True when the alpha channel was the mask.
+  bool alpha = false;
+  /// 8 or 16 bits per channel.
+  int bits = 8;
 };
 
 /// Most pixels of a silhouette image by default (CheckImageFile): 50
@@ -63,8 +84,9 @@ constexpr int64_t kDefaultMaxImagePixels = 50000000;
 
 /// The size of an image file as its header declares it.
 struct ImageHeader {
-  /// "PNG", "JPEG", "BMP", "PNM", or "" when the size was not found in the
-  /// header (another format OpenCV reads; then width and height are 0).
+  /// "PNG", "JPEG", "BMP", "PNM", "TIFF", or "" when the size was not found
+  /// in the header (another format OpenCV reads; then width and height are
+  /// 0).
   std::string format;
   int64_t width = 0;
   int64_t height = 0;
@@ -73,17 +95,27 @@ struct ImageHeader {
 /// Checks an image file before it is decoded, without blocking and without
 /// decoding it: it must be a regular file (not a folder, FIFO or device,
 /// which are never opened), not empty, of a format OpenCV reads, and, where
-/// the header declares the size (PNG, JPEG, BMP, PNM), of at most
+/// the header declares the size (PNG, JPEG, BMP, PNM, TIFF), of at most
 /// `max_pixels` pixels (> 0) with positive sides. Returns the header's size.
 /// Throws std::invalid_argument("<path>: <problem>") otherwise; the limit's
 /// message names --max-image-pixels.
 ImageHeader CheckImageFile(const std::string& path,
                            int64_t max_pixels = kDefaultMaxImagePixels);
 
-/// Reads a silhouette image (any format OpenCV reads; PNG in practice).
-/// Throws std::invalid_argument("<path>: <problem>") when the file is
-/// missing or is not an image, and when the options fail Check().
-Mask ReadMask(const std::string& path, const MaskReadOptions& options = {});
+/// Reads a silhouette image: any format OpenCV reads (PNG, PGM / PNM,
+/// JPEG, TIFF, BMP, ...), 8 or 16 bits per channel, grey or colour, with or
+/// without alpha; its value (see MaskReadOptions) thresholded as `options`
+/// say. `info`, when given, receives the threshold used. Throws
+/// std::invalid_argument("<path>: <problem>") when the file is missing or
+/// is not an image, and when the options fail Check().
+Mask ReadMask(const std::string& path, const MaskReadOptions& options = {},
+              MaskReadInfo* info = nullptr);
+
+/// `mask` dilated by `dilate_pixels`, then eroded by `erode_pixels` (as
+/// AddSilhouetteNoise does each; 0: not), the clean-up of `--dilate` and
+/// `--erode`. Throws std::invalid_argument for a negative count or an
+/// inconsistent mask.
+Mask DilateErodeMask(const Mask& mask, int dilate_pixels, int erode_pixels);
 
 /// `mask` with its small holes filled: every 4-connected component of
 /// background pixels that does not touch the image border and has at most
