@@ -756,8 +756,8 @@ Camera ReadOpenCvCamera(const cv::FileNode& node, const std::string& base_dir,
     r = vector ? RotationFromRodrigues(ReadVector3(rn, "R")) : Eigen::Matrix3d(ReadMatrix(rn, "R", 3, 3));
     t = ReadVector3(Required(node, "T"), "T");
   } else {
-    throw NodeError(std::string("no rvec/tvec or R/T: the camera's pose (camera_from_world) "
-                                "is needed") +
+    throw NodeError(std::string("no rvec/tvec or R/T: the camera's pose is needed "
+                                "(camera_from_world)") +
                     (node["extrinsic_parameters"].isNone()
                          ? ""
                          : " (extrinsic_parameters are the calibration board's poses, not the "

@@ -1166,7 +1166,10 @@ bool ParseCameraFormat(const std::string& name, CameraFormat* format) {
 
 CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& options) {
   std::error_code error;
-  if (!fs::exists(path, error)) Fail(path, "file not found");
+  const bool pattern = path.find_first_of("*?[") != std::string::npos &&
+                       (options.format == CameraFormat::kAuto ||
+                        options.format == CameraFormat::kOpenCv);
+  if (!fs::exists(path, error) && !pattern) Fail(path, "file not found");
   if (options.image_size &&
       (options.image_size->first <= 0 || options.image_size->second <= 0 ||
        options.image_size->first > 100000 || options.image_size->second > 100000)) {
