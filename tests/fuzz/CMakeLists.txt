@@ -26,7 +26,7 @@ poseinit_fuzz_target(camera_yaml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.yaml
 poseinit_fuzz_target(camera_xml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.xml")
 poseinit_fuzz_target(camera_middlebury fuzz_file.cc 1 POSEINIT_FUZZ_FILE="fuzz_par.txt")
 poseinit_fuzz_target(camera_matrices fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.txt")
-foreach(format obj off ply stl)
+foreach(format obj off ply stl gltf glb)
   poseinit_fuzz_target(mesh_${format} fuzz_file.cc 2 POSEINIT_FUZZ_FILE="mesh.${format}")
 endforeach()
 
