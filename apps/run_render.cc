@@ -39,7 +39,7 @@ std::string SilhouetteName(const Camera& camera, size_t index) {
 
 int RunRender(int argc, char** argv) {
   CLI::App app(
-      "Renders the exact binary silhouettes of MESH (OBJ, OFF, PLY or STL) "
+      "Renders the exact binary silhouettes of MESH (OBJ, OFF, PLY, STL or glTF) "
       "through every camera of a camera set, optionally with seeded "
       "segmentation noise. Writes one PNG per camera into OUT (named after the "
       "camera's image file, or camNN.png) and the camera set beside them, so "
@@ -52,7 +52,7 @@ int RunRender(int argc, char** argv) {
   std::string camera_file = "cameras.yaml";
   RenderOptions render;
   SilhouetteNoiseOptions noise;
-  app.add_option("MESH", mesh_path, "the mesh (.obj, .off, .ply, .stl)")->required();
+  app.add_option("MESH", mesh_path, "the mesh (.obj, .off, .ply, .stl, .gltf, .glb)")->required();
   app.add_option("--cameras", cameras_path,
                  "camera set: poseinit YAML, Middlebury *_par.txt or 3x4 "
                  "matrices .txt")

@@ -51,7 +51,7 @@ int RunSkeleton(int argc, char** argv) {
   std::string cost_name = "abs";
   SkeletonOptions options;
   SkeletonTreeOptions tree_options;
-  app.add_option("MESH", mesh_path, "closed triangle mesh (.ply, .obj, .off or .stl)")
+  app.add_option("MESH", mesh_path, "closed triangle mesh (.ply, .obj, .off, .stl, .gltf or .glb)")
       ->required();
   app.add_option("--out", out_path, "the data tree JSON to write ('-': stdout)")
       ->required();
