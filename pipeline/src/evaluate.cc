@@ -627,6 +627,11 @@ std::vector<TruthMesh> FindGroundTruthMeshes(const std::string& dir) {
     std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
     return ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".stl";
   };
+  const auto is_gltf = [](const fs::path& p) {
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    return ext == ".glb" || ext == ".gltf";
+  };
   std::vector<fs::path> files;
   for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied,
                                            error),
@@ -662,7 +667,7 @@ std::vector<TruthMesh> FindGroundTruthMeshes(const std::string& dir) {
       entry.mesh_path = truth.mesh;
     } else if (ends_with(name, ".ground_truth.json")) {
       const std::string base = name.substr(0, name.size() - std::string(".ground_truth.json").size());
-      for (const std::string ext : {".ply", ".obj", ".off", ".stl"}) {
+      for (const std::string ext : {".ply", ".obj", ".off", ".stl", ".glb", ".gltf"}) {
         const fs::path candidate = file.parent_path() / (base + ext);
         if (fs::exists(candidate, error)) {
           entry.mesh_path = candidate.string();
@@ -670,10 +675,16 @@ std::vector<TruthMesh> FindGroundTruthMeshes(const std::string& dir) {
         }
       }
     } else if (name == "ground_truth.json") {
-      std::vector<fs::path> candidates;
+      // The folder's only mesh; a glTF (.glb, .gltf) only when there is no
+      // other, so that a folder with NAME.obj and the NAME.glb it came from
+      // keeps its .obj.
+      std::vector<fs::path> candidates, gltf;
       for (const fs::directory_entry& e : fs::directory_iterator(file.parent_path(), error)) {
-        if (e.is_regular_file(error) && is_mesh(e.path())) candidates.push_back(e.path());
+        if (!e.is_regular_file(error)) continue;
+        if (is_mesh(e.path())) candidates.push_back(e.path());
+        if (is_gltf(e.path())) gltf.push_back(e.path());
       }
+      if (candidates.empty()) candidates = gltf;
       if (candidates.size() == 1) entry.mesh_path = candidates.front().string();
     }
     if (entry.mesh_path.empty()) {
