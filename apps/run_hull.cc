@@ -98,6 +98,7 @@ int RunHull(int argc, char** argv) {
   }
 
   SilhouetteSet set = ReadSilhouetteSet(views_path, read_options);
+  if (read_options.skip_bad_views) LeaveOutViewsOutsideTheOthersCones(&set, options, true);
   std::cerr << SkippedViewWarnings(set.camera_file, set.skipped);
   const HullResult hull = CarveVisualHull(set.cameras, set.masks, options);
   WriteMesh(out_path, hull.mesh);

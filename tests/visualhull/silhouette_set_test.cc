@@ -13,6 +13,7 @@
 
 #include "poseinit/visualhull/camera.h"
 #include "poseinit/visualhull/camera_io.h"
+#include "poseinit/visualhull/hull.h"
 #include "poseinit/visualhull/noise.h"
 #include "poseinit/visualhull/render.h"
 #include "poseinit/visualhull/rig.h"
@@ -367,6 +368,36 @@ TEST(SilhouetteSetBadViews, LeftOutAndRecordedWithSkipBadViews) {
   ExpectHas(few, {yaml + ": only 2 of 7 views left after leaving 5 out", "#1 (cam01)",
                   "#6 (cam06)", "at least 3 are needed"});
   EXPECT_EQ(few.find('\n'), std::string::npos);
+}
+
+TEST(SilhouetteSetBadViews, AViewWhoseConeMissesTheOthersIsLeftOut) {
+  const fs::path dir = Dir("cones");
+  SphereViews views = MakeSphereViews(6);
+  // View 2's silhouette 55 pixels to the right of where the sphere is
+  // (about 1.2 sphere diameters at its distance): a wrong camera.
+  Mask shifted(160, 120);
+  for (int y = 0; y < 120; ++y) {
+    for (int x = 0; x + 55 < 160; ++x) shifted.Set(x + 55, y, views.masks[2].IsForeground(x, y));
+  }
+  ASSERT_EQ(shifted.CountForeground(), views.masks[2].CountForeground());
+  views.masks[2] = shifted;
+  const std::string yaml = WriteSet(dir, views, /*images=*/true);
+  SilhouetteSet set = ReadSilhouetteSet(dir.string());
+  SilhouetteSet strict = set;
+  ExpectHas(ErrorOf([&] { LeaveOutViewsOutsideTheOthersCones(&strict, HullOptions(), false); }),
+            {yaml + ": camera #2 (cam02): its silhouette's cone", "poseinit cameras check",
+             "--skip-bad-views"});
+  LeaveOutViewsOutsideTheOthersCones(&set, HullOptions(), true);
+  EXPECT_EQ(set.view_indices, (std::vector<int>{0, 1, 3, 4, 5}));
+  ASSERT_EQ(set.skipped.size(), 1u);
+  EXPECT_EQ(set.skipped[0].index, 2);
+  ExpectHas(set.skipped[0].reason, {"cone"});
+  EXPECT_GT(CarveVisualHull(set.cameras, set.masks).num_occupied, 0);
+  // A set whose cones all agree is left as it is.
+  SilhouetteSet good = ReadSilhouetteSet(WriteSet(Dir("cones_good"), MakeSphereViews(6), true));
+  LeaveOutViewsOutsideTheOthersCones(&good, HullOptions(), true);
+  EXPECT_TRUE(good.skipped.empty());
+  EXPECT_EQ(good.masks.size(), 6u);
 }
 
 TEST(SilhouetteSetBadViews, DilateThenErodeAsTheCommandsDo) {

@@ -407,6 +407,36 @@ SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
   return ReadSilhouetteSet(dir_or_camera_file, read);
 }
 
+void LeaveOutViewsOutsideTheOthersCones(SilhouetteSet* set, const HullOptions& hull, bool skip) {
+  if (set->masks.size() < 3) return;
+  const std::vector<ViewConeCheck> checks = CheckViewCones(set->cameras, set->masks, hull);
+  std::vector<bool> drop(set->masks.size(), false);
+  bool any = false;
+  for (size_t v = 0; v < checks.size() && v < set->masks.size(); ++v) {
+    if (checks[v].meets_others) continue;
+    const int index = v < set->view_indices.size() ? set->view_indices[v] : static_cast<int>(v);
+    const std::string reason =
+        checks[v].problem.empty()
+            ? std::string("its silhouette's cone shares no volume with the other views'")
+            : checks[v].problem;
+    if (!skip) {
+      throw std::invalid_argument(set->camera_file + ": " +
+                                  CameraText(index, set->cameras.cameras[v]) + ": " + reason +
+                                  " (poseinit cameras check shows it; --skip-bad-views leaves "
+                                  "such a view out)");
+    }
+    drop[v] = true;
+    any = true;
+    set->skipped.push_back({index, set->cameras.cameras[v].name,
+                            v < set->images.size() ? set->images[v] : std::string(), reason});
+  }
+  if (!any) return;
+  std::sort(set->skipped.begin(), set->skipped.end(),
+            [](const SkippedView& a, const SkippedView& b) { return a.index < b.index; });
+  KeepViews(set, drop);
+  RequireEnoughViews(*set);
+}
+
 std::string ThresholdSummary(const SilhouetteSet& set) {
   if (set.thresholds.empty()) return "";
   int given = 0, binary = 0, otsu = 0, low = 255, high = -1;
