@@ -66,7 +66,8 @@ class GltfCliTest : public testing_cli::CliFixture {
   fs::path WriteBytes(const std::string& name, const std::vector<uint8_t>& bytes) {
     const fs::path path = dir_ / name;
     std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
     return path;
   }
 };
@@ -100,10 +101,11 @@ TEST_F(GltfCliTest, GltfWithAnExternalBufferLabelsAsTheGlb) {
   doc["buffers"][0]["uri"] = "rigged figure.bin";
   doc.erase("images");  // none in this model; no texture needed either way
   Write("rigged.gltf", doc.dump());
-  WriteBytes("rigged figure.bin", std::vector<uint8_t>(glb.begin() + 28 + json_length,
-                                                         glb.begin() + 28 + json_length + bin_length));
-  const RunResult from_gltf = Run("label-mesh " + Quoted(dir_ / "rigged.gltf") + " --no-overlays --out " +
-                                  Quoted(dir_ / "gltf"));
+  WriteBytes("rigged figure.bin",
+             std::vector<uint8_t>(glb.begin() + 28 + json_length,
+                                  glb.begin() + 28 + json_length + bin_length));
+  const RunResult from_gltf = Run("label-mesh " + Quoted(dir_ / "rigged.gltf") +
+                                  " --no-overlays --out " + Quoted(dir_ / "gltf"));
   ASSERT_EQ(from_gltf.exit_code, 0) << from_gltf.err;
   const RunResult from_glb = Run("label-mesh " + Quoted(kTestData / "meshes" / "RiggedFigure.glb") +
                                  " --no-overlays --out " + Quoted(dir_ / "glb"));
@@ -115,7 +117,8 @@ TEST_F(GltfCliTest, GltfWithAnExternalBufferLabelsAsTheGlb) {
 
 TEST_F(GltfCliTest, SkeletonAndRenderReadGlb) {
   const fs::path glb = kTestData / "meshes" / "RiggedFigure.glb";
-  const RunResult skeleton = Run("skeleton " + Quoted(glb) + " --out " + Quoted(dir_ / "tree.json"));
+  const RunResult skeleton =
+      Run("skeleton " + Quoted(glb) + " --out " + Quoted(dir_ / "tree.json"));
   EXPECT_EQ(skeleton.exit_code, 0) << skeleton.err;
   EXPECT_TRUE(fs::exists(dir_ / "tree.json"));
   ASSERT_EQ(Run("rig --cameras 4 --out " + Quoted(dir_ / "rig.yaml")).exit_code, 0);
@@ -140,14 +143,16 @@ TEST_F(GltfCliTest, MalformedGlbIsOneLineAndExit1) {
   EXPECT_EQ(run.exit_code, 1);
   ExpectOneLineError(run, magic.string(), "not a binary glTF");
 
-  const fs::path escape = Write("escape.gltf",
-                                R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 12, "uri": "../../etc/passwd"}]})");
+  const fs::path escape = Write(
+      "escape.gltf",
+      R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 12, "uri": "../../etc/passwd"}]})");
   run = Run("skeleton " + Quoted(escape) + " --out " + Quoted(dir_ / "t.json"));
   EXPECT_EQ(run.exit_code, 1);
   ExpectOneLineError(run, escape.string(), "leaves the glTF's folder");
 
   const fs::path limited = kTestData / "meshes" / "RiggedFigure.glb";
-  run = Run("label-mesh " + Quoted(limited) + " --max-mesh-vertices 100 --out " + Quoted(dir_ / "c"));
+  run =
+      Run("label-mesh " + Quoted(limited) + " --max-mesh-vertices 100 --out " + Quoted(dir_ / "c"));
   EXPECT_EQ(run.exit_code, 1);
   ExpectOneLineError(run, limited.string(), "--max-mesh-vertices");
 }

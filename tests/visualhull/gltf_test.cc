@@ -52,7 +52,8 @@ void PutLe32(std::vector<uint8_t>* out, uint32_t v) {
 
 void WriteBytes(const fs::path& path, const std::vector<uint8_t>& bytes) {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   ASSERT_TRUE(out.good()) << path;
 }
 
@@ -78,10 +79,8 @@ struct Gltf {
   }
   int Accessor(int view, int component_type, size_t count, const std::string& type,
                size_t byte_offset = 0) {
-    json accessor = {{"bufferView", view},
-                     {"componentType", component_type},
-                     {"count", count},
-                     {"type", type}};
+    json accessor = {
+        {"bufferView", view}, {"componentType", component_type}, {"count", count}, {"type", type}};
     if (byte_offset > 0) accessor["byteOffset"] = byte_offset;
     doc["accessors"].push_back(accessor);
     return static_cast<int>(doc["accessors"].size()) - 1;
@@ -171,8 +170,8 @@ std::vector<Eigen::Vector3f> BoxCorners() {
   return corners;
 }
 std::vector<uint32_t> BoxTriangles() {
-  return {0, 2, 1, 1, 2, 3,  4, 5, 6, 5, 7, 6,  0, 1, 4, 1, 5, 4,
-          2, 6, 3, 3, 6, 7,  0, 4, 2, 2, 4, 6,  1, 3, 5, 3, 7, 5};
+  return {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+          2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
 }
 
 double SignedVolume(const TriangleMesh& mesh) {
@@ -218,7 +217,8 @@ Gltf HierarchyModel(std::vector<Eigen::Vector3d>* expected) {
   const Eigen::Quaterniond q =
       Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
   Eigen::Matrix4d matrix = Eigen::Matrix4d::Identity();
-  matrix.topLeftCorner<3, 3>() = Eigen::AngleAxisd(-1.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  matrix.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(-1.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
   matrix.topRightCorner<3, 1>() = Eigen::Vector3d(0.5, -2, 1);
   std::vector<double> column_major;
   for (int c = 0; c < 4; ++c) {
@@ -231,8 +231,8 @@ Gltf HierarchyModel(std::vector<Eigen::Vector3d>* expected) {
                            {"rotation", {q.x(), q.y(), q.z(), q.w()}},
                            {"scale", {2, 0.5, 1.5}},
                            {"children", {middle}}});
-  const int mirror = g.Node({{"name", "mirror"}, {"mesh", mesh}, {"scale", {-1, 1, 1}},
-                             {"translation", {-10, 0, 0}}});
+  const int mirror = g.Node(
+      {{"name", "mirror"}, {"mesh", mesh}, {"scale", {-1, 1, 1}}, {"translation", {-10, 0, 0}}});
   g.Node({{"name", "not in the scene"}, {"mesh", mesh}, {"translation", {100, 0, 0}}});
   g.Scene({root, mirror});
   // Truth: Eigen's affine products, T * R * S per node, parent first.
@@ -310,8 +310,10 @@ TEST(Gltf, StripsFansAndSkippedPrimitives) {
     g.Mesh(g.Positions(mode == 5 ? strip : fan), -1, mode);
     // A points and a lines primitive in the same mesh are left out.
     const int extra = g.Positions({{5, 5, 5}, {6, 6, 6}});
-    g.doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", extra}}}, {"mode", 0}});
-    g.doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", extra}}}, {"mode", 1}});
+    g.doc["meshes"][0]["primitives"].push_back(
+        {{"attributes", {{"POSITION", extra}}}, {"mode", 0}});
+    g.doc["meshes"][0]["primitives"].push_back(
+        {{"attributes", {{"POSITION", extra}}}, {"mode", 1}});
     g.Node({{"mesh", 0}});
     g.Scene({0});
     const TriangleMesh mesh = ReadMesh(g.WriteEmbedded("square_" + std::to_string(mode) + ".gltf"));
@@ -322,7 +324,8 @@ TEST(Gltf, StripsFansAndSkippedPrimitives) {
       const Eigen::Vector3d c = mesh.vertices.row(mesh.faces(f, 2));
       EXPECT_NEAR((b - a).cross(c - a).z(), 1.0, 1e-9) << "mode " << mode << " triangle " << f;
     }
-    for (int v = 0; v < mesh.NumVertices(); ++v) EXPECT_LT(mesh.vertices(v, 0), 2) << "a point was read";
+    for (int v = 0; v < mesh.NumVertices(); ++v)
+      EXPECT_LT(mesh.vertices(v, 0), 2) << "a point was read";
   }
 }
 
@@ -335,8 +338,10 @@ TEST(Gltf, NoScenesReadsEveryRootNode) {
   g.Node({{"mesh", mesh}, {"translation", {-5, 0, 0}}});
   const TriangleMesh mesh_read = ReadMesh(g.WriteEmbedded("no_scene.gltf"));
   std::vector<Eigen::Vector3d> expected;
-  for (const Eigen::Vector3f& c : BoxCorners()) expected.push_back(c.cast<double>() + Eigen::Vector3d(1, 5, 0));
-  for (const Eigen::Vector3f& c : BoxCorners()) expected.push_back(c.cast<double>() + Eigen::Vector3d(-5, 0, 0));
+  for (const Eigen::Vector3f& c : BoxCorners())
+    expected.push_back(c.cast<double>() + Eigen::Vector3d(1, 5, 0));
+  for (const Eigen::Vector3f& c : BoxCorners())
+    expected.push_back(c.cast<double>() + Eigen::Vector3d(-5, 0, 0));
   ExpectVertices(mesh_read, expected);
 }
 
@@ -350,7 +355,13 @@ TEST(Gltf, SkinnedMeshesArePosedByTheirJoints) {
   std::vector<uint8_t> joints, weights;
   for (int i = 0; i < 8; ++i) {
     const bool top = (i >> 2) & 1;
-    const std::array<float, 4> w = {i == 7 ? 0.5f : top ? 0.0f : 1.0f, i == 7 ? 0.5f : top ? 1.0f : 0.0f, 0, 0};
+    const std::array<float, 4> w = {i == 7 ? 0.5f
+                                    : top  ? 0.0f
+                                           : 1.0f,
+                                    i == 7 ? 0.5f
+                                    : top  ? 1.0f
+                                           : 0.0f,
+                                    0, 0};
     for (const uint8_t j : {0, 1, 0, 0}) joints.push_back(j);
     for (const float v : w) {
       uint8_t b[4];
@@ -362,8 +373,8 @@ TEST(Gltf, SkinnedMeshesArePosedByTheirJoints) {
   const int weight_accessor = g.Accessor(g.View(weights), kFloat, 8, "VEC4");
   const Eigen::Affine3d bind1(Eigen::Translation3d(0, 0, 1));
   std::vector<uint8_t> inverse_binds;
-  for (const Eigen::Matrix4d& m : {Eigen::Matrix4d(Eigen::Matrix4d::Identity()),
-                                   Eigen::Matrix4d(bind1.inverse().matrix())}) {
+  for (const Eigen::Matrix4d& m :
+       {Eigen::Matrix4d(Eigen::Matrix4d::Identity()), Eigen::Matrix4d(bind1.inverse().matrix())}) {
     for (int c = 0; c < 4; ++c) {
       for (int r = 0; r < 4; ++r) {
         const float v = static_cast<float>(m(r, c));
@@ -378,10 +389,13 @@ TEST(Gltf, SkinnedMeshesArePosedByTheirJoints) {
   g.doc["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = joint_accessor;
   g.doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = weight_accessor;
   const Eigen::Quaterniond q(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
-  const int joint1 = g.Node({{"name", "joint1"}, {"translation", {0, 0.2, 1.5}},
+  const int joint1 = g.Node({{"name", "joint1"},
+                             {"translation", {0, 0.2, 1.5}},
                              {"rotation", {q.x(), q.y(), q.z(), q.w()}}});
-  const int joint0 = g.Node({{"name", "joint0"}, {"children", {joint1}}, {"translation", {0, 0, 0}}});
-  const int body = g.Node({{"name", "body"}, {"mesh", 0}, {"skin", 0}, {"translation", {100, 0, 0}}});
+  const int joint0 =
+      g.Node({{"name", "joint0"}, {"children", {joint1}}, {"translation", {0, 0, 0}}});
+  const int body =
+      g.Node({{"name", "body"}, {"mesh", 0}, {"skin", 0}, {"translation", {100, 0, 0}}});
   g.doc["skins"] = json::array({{{"joints", {joint0, joint1}}, {"inverseBindMatrices", ibm}}});
   g.Scene({joint0, body});
   const Eigen::Affine3d m1 = Eigen::Translation3d(0, 0.2, 1.5) * q * bind1.inverse();
@@ -389,13 +403,16 @@ TEST(Gltf, SkinnedMeshesArePosedByTheirJoints) {
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d c = BoxCorners()[i].cast<double>();
     const bool top = (i >> 2) & 1;
-    expected.push_back(i == 7 ? Eigen::Vector3d(0.5 * c + 0.5 * (m1 * c)) : top ? Eigen::Vector3d(m1 * c) : c);
+    expected.push_back(i == 7 ? Eigen::Vector3d(0.5 * c + 0.5 * (m1 * c))
+                       : top  ? Eigen::Vector3d(m1 * c)
+                              : c);
   }
   ExpectVertices(ReadMesh(g.WriteGlb("skinned.glb")), expected);
   // A joint index past the skin's joints: one line.
   joints[4 * 3] = 9;
   Gltf bad = g;
-  std::copy(joints.begin(), joints.end(), bad.bin.begin() + bad.doc["bufferViews"][2]["byteOffset"].get<size_t>());
+  std::copy(joints.begin(), joints.end(),
+            bad.bin.begin() + bad.doc["bufferViews"][2]["byteOffset"].get<size_t>());
   ExpectOneLineErrorAt(bad.WriteGlb("bad_joint.glb"), "vertex 3: joint 9 of a skin of 2");
 }
 
@@ -434,7 +451,8 @@ TEST(Gltf, LimitsApply) {
   const std::string path = g.WriteGlb("limits.glb");
   MeshReadOptions options;
   options.max_vertices = 7;
-  EXPECT_NE(ErrorOf([&] { ReadMesh(path, options); }).find("--max-mesh-vertices"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadMesh(path, options); }).find("--max-mesh-vertices"),
+            std::string::npos);
   options = {};
   options.max_faces = 11;
   EXPECT_NE(ErrorOf([&] { ReadMesh(path, options); }).find("--max-mesh-faces"), std::string::npos);
@@ -446,7 +464,8 @@ TEST(Gltf, LimitsApply) {
   // External buffers count against the same budget.
   const std::string external = g.WriteExternal("limits.gltf", "limits.bin", "limits.bin");
   options.max_file_bytes = static_cast<int64_t>(fs::file_size(external)) + 10;
-  EXPECT_NE(ErrorOf([&] { ReadMesh(external, options); }).find("max_file_bytes"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadMesh(external, options); }).find("max_file_bytes"),
+            std::string::npos);
 }
 
 void ExpectOneLineError(const std::string& path, const std::string& problem) {

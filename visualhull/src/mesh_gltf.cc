@@ -168,11 +168,11 @@ std::string UriProblem(const std::string& uri) {
 // within the bytes left of the budget. Anything else (an external image, a
 // path found through TinyGLTF's "." fallback) does not exist for it.
 struct FileJail {
-  std::string folder;              // the glTF's folder, as TinyGLTF joins it
-  fs::path canonical_folder;       // the same, resolved
-  std::set<std::string> allowed;   // folder + "/" + decoded uri
-  int64_t budget = 0;              // bytes that may still be read
-  std::string refused;             // why the last read was refused
+  std::string folder;             // the glTF's folder, as TinyGLTF joins it
+  fs::path canonical_folder;      // the same, resolved
+  std::set<std::string> allowed;  // folder + "/" + decoded uri
+  int64_t budget = 0;             // bytes that may still be read
+  std::string refused;            // why the last read was refused
 };
 
 bool JailFileExists(const std::string& file, void* user) {
@@ -191,8 +191,8 @@ bool JailFileExists(const std::string& file, void* user) {
 
 std::string JailExpandFilePath(const std::string& file, void*) { return file; }
 
-bool JailReadWholeFile(std::vector<unsigned char>* out, std::string* err,
-                       const std::string& file, void* user) {
+bool JailReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& file,
+                       void* user) {
   FileJail& jail = *static_cast<FileJail*>(user);
   if (!JailFileExists(file, user)) {
     if (err) *err = "not readable";
@@ -206,8 +206,7 @@ bool JailReadWholeFile(std::vector<unsigned char>* out, std::string* err,
   }
   if (size > static_cast<uintmax_t>(jail.budget)) {
     jail.refused = "'" + Shown(fs::path(file).filename().string()) + "' has " +
-                   std::to_string(size) + " bytes, more than the " +
-                   std::to_string(jail.budget) +
+                   std::to_string(size) + " bytes, more than the " + std::to_string(jail.budget) +
                    " left of the glTF's byte limit (MeshReadOptions::max_file_bytes)";
     if (err) *err = "too large";
     return false;
@@ -253,14 +252,22 @@ int ComponentSize(int component_type) {
 
 std::string ComponentName(int component_type) {
   switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
-    case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
-    case TINYGLTF_COMPONENT_TYPE_INT: return "INT";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "FLOAT";
-    default: return "component type " + std::to_string(component_type);
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+      return "BYTE";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return "UNSIGNED_BYTE";
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+      return "SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return "UNSIGNED_SHORT";
+    case TINYGLTF_COMPONENT_TYPE_INT:
+      return "INT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+      return "UNSIGNED_INT";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return "FLOAT";
+    default:
+      return "component type " + std::to_string(component_type);
   }
 }
 
@@ -336,19 +343,17 @@ class GltfReader {
       if (node.mesh >= 0) {
         if (static_cast<size_t>(node.mesh) >= model_.meshes.size()) {
           Fail(path_, NodeName(visit.node) + ": mesh " + std::to_string(node.mesh) +
-                          " does not exist (" + std::to_string(model_.meshes.size()) +
-                          " meshes)");
+                          " does not exist (" + std::to_string(model_.meshes.size()) + " meshes)");
         }
         AddMesh(node.mesh, node.skin, world);
       } else if (node.mesh < -1) {
-        Fail(path_, NodeName(visit.node) + ": mesh " + std::to_string(node.mesh) +
-                        " does not exist");
+        Fail(path_,
+             NodeName(visit.node) + ": mesh " + std::to_string(node.mesh) + " does not exist");
       }
       for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) {
         if (*it < 0 || static_cast<size_t>(*it) >= model_.nodes.size()) {
           Fail(path_, NodeName(visit.node) + ": child node " + std::to_string(*it) +
-                          " does not exist (" + std::to_string(model_.nodes.size()) +
-                          " nodes)");
+                          " does not exist (" + std::to_string(model_.nodes.size()) + " nodes)");
         }
         stack.push_back({*it, world});
       }
@@ -380,8 +385,7 @@ class GltfReader {
         }
         if (parent[c] >= 0 || c == n) {
           Fail(path_, NodeName(c) + " is reached twice (a child of " +
-                          (c == n ? "itself" : NodeName(parent[c]) + " and " + NodeName(n)) +
-                          ")");
+                          (c == n ? "itself" : NodeName(parent[c]) + " and " + NodeName(n)) + ")");
         }
         parent[c] = n;
       }
@@ -395,8 +399,8 @@ class GltfReader {
       while (!stack.empty()) {
         const int m = stack.back();
         stack.pop_back();
-        world_[m] = (parent[m] >= 0 ? world_[parent[m]] : Eigen::Matrix4d::Identity()) *
-                    LocalTransform(m);
+        world_[m] =
+            (parent[m] >= 0 ? world_[parent[m]] : Eigen::Matrix4d::Identity()) * LocalTransform(m);
         done[m] = true;
         for (const int c : model_.nodes[m].children) stack.push_back(c);
       }
@@ -498,14 +502,14 @@ class GltfReader {
                         const std::string& limit) const {
     const std::string name = where + ": " + what + " accessor " + std::to_string(a);
     if (a < 0 || static_cast<size_t>(a) >= model_.accessors.size()) {
-      Fail(path_, name + " does not exist (" + std::to_string(model_.accessors.size()) +
-                      " accessors)");
+      Fail(path_,
+           name + " does not exist (" + std::to_string(model_.accessors.size()) + " accessors)");
     }
     const tinygltf::Accessor& accessor = model_.accessors[a];
-    const int expected_type = components == 1    ? TINYGLTF_TYPE_SCALAR
-                              : components == 3  ? TINYGLTF_TYPE_VEC3
-                              : components == 4  ? TINYGLTF_TYPE_VEC4
-                                                 : TINYGLTF_TYPE_MAT4;
+    const int expected_type = components == 1   ? TINYGLTF_TYPE_SCALAR
+                              : components == 3 ? TINYGLTF_TYPE_VEC3
+                              : components == 4 ? TINYGLTF_TYPE_VEC4
+                                                : TINYGLTF_TYPE_MAT4;
     if (accessor.type != expected_type) {
       Fail(path_, name + " is not a " +
                       (components == 1   ? "SCALAR"
@@ -523,7 +527,8 @@ class GltfReader {
     }
     if (accessor.count > max_count) {
       Fail(path_, name + " has " + std::to_string(accessor.count) + " elements, more than " +
-                      std::to_string(max_count) + " (" + limit + " raises the limit)");
+                      std::to_string(max_count) + " (" +
+                      (limit.rfind("--", 0) == 0 ? limit + " raises the limit" : limit) + ")");
     }
     if (static_cast<size_t>(accessor.bufferView) >= model_.bufferViews.size()) {
       Fail(path_, name + ": bufferView " + std::to_string(accessor.bufferView) +
@@ -584,8 +589,9 @@ class GltfReader {
     std::vector<Eigen::Matrix4d> joints(skin.joints.size(), Eigen::Matrix4d::Identity());
     CheckedAccessor inverse_binds;
     if (skin.inverseBindMatrices >= 0) {
-      inverse_binds = Check(name, "inverseBindMatrices", skin.inverseBindMatrices, 16,
-                            {TINYGLTF_COMPONENT_TYPE_FLOAT}, skin.joints.size(), "the joint count");
+      inverse_binds =
+          Check(name, "inverseBindMatrices", skin.inverseBindMatrices, 16,
+                {TINYGLTF_COMPONENT_TYPE_FLOAT}, skin.joints.size(), "one per joint of the skin");
       if (inverse_binds.count != skin.joints.size()) {
         Fail(path_, name + ": " + std::to_string(inverse_binds.count) +
                         " inverse bind matrices for " + std::to_string(skin.joints.size()) +
@@ -603,7 +609,8 @@ class GltfReader {
         const unsigned char* at = inverse_binds.data + j * inverse_binds.stride;
         for (int c = 0; c < 4; ++c) {
           for (int r = 0; r < 4; ++r) {
-            inverse_bind(r, c) = Component(at + 4 * (4 * c + r), TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+            inverse_bind(r, c) =
+                Component(at + 4 * (4 * c + r), TINYGLTF_COMPONENT_TYPE_FLOAT, false);
           }
         }
         if (!inverse_bind.allFinite()) {
@@ -640,13 +647,14 @@ class GltfReader {
       }
       SkinSet entry;
       entry.name = weight_name;
-      entry.ids = Check(where, joint_name, joint_attribute->second, 4,
-                        {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                        count, "the POSITION count");
+      entry.ids =
+          Check(where, joint_name, joint_attribute->second, 4,
+                {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                count, "one per POSITION");
       entry.weights = Check(where, weight_name, weight_attribute->second, 4,
                             {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                            count, "the POSITION count");
+                            count, "one per POSITION");
       if (entry.ids.count != count || entry.weights.count != count) {
         Fail(path_, where + ": " + joint_name + " or " + weight_name +
                         " has another count than POSITION's " + std::to_string(count));
@@ -675,11 +683,11 @@ class GltfReader {
                           ": a weight that is negative or not finite");
         }
         if (w == 0) continue;
-        const size_t joint = static_cast<size_t>(
-            Component(set.ids.data + i * set.ids.stride + k * id_size, set.ids.component_type, false));
+        const size_t joint = static_cast<size_t>(Component(
+            set.ids.data + i * set.ids.stride + k * id_size, set.ids.component_type, false));
         if (joint >= joints.size()) {
-          Fail(path_, where + ": vertex " + std::to_string(i) + ": joint " +
-                          std::to_string(joint) + " of a skin of " + std::to_string(joints.size()));
+          Fail(path_, where + ": vertex " + std::to_string(i) + ": joint " + std::to_string(joint) +
+                          " of a skin of " + std::to_string(joints.size()));
         }
         sum += w * joints[joint];
         total += w;
@@ -713,7 +721,8 @@ class GltfReader {
         Fail(path_, where + ": no POSITION attribute");
       }
       const size_t vertex_room =
-          static_cast<size_t>(options_.max_vertices) - std::min(points_.size(), static_cast<size_t>(options_.max_vertices));
+          static_cast<size_t>(options_.max_vertices) -
+          std::min(points_.size(), static_cast<size_t>(options_.max_vertices));
       const CheckedAccessor positions =
           Check(where, "POSITION", position->second, 3,
                 {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
@@ -762,11 +771,11 @@ class GltfReader {
         corners.resize(indices.count);
         for (size_t i = 0; i < indices.count; ++i) {
           const unsigned char* at = indices.data + i * indices.stride;
-          const uint32_t index =
-              indices.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ? at[0]
-              : indices.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
-                  ? static_cast<uint32_t>(at[0] | at[1] << 8)
-                  : Le32(at);
+          const uint32_t index = indices.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE
+                                     ? at[0]
+                                 : indices.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                     ? static_cast<uint32_t>(at[0] | at[1] << 8)
+                                     : Le32(at);
           if (index >= positions.count) {
             Fail(path_, where + ": indices accessor " + std::to_string(primitive.indices) +
                             ", index " + std::to_string(i) + " is " + std::to_string(index) +
@@ -836,7 +845,8 @@ class GltfReader {
       if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) faces.push_back(f);
     }
     if (faces.empty()) {
-      std::string why = triangles_.empty() ? "no triangles" : "no triangles with 3 distinct corners";
+      std::string why =
+          triangles_.empty() ? "no triangles" : "no triangles with 3 distinct corners";
       if (num_skipped_primitives_ > 0) {
         why += " (" + std::to_string(num_skipped_primitives_) +
                " primitives of points or lines are not read)";
@@ -876,7 +886,8 @@ class GltfReader {
 
 // Checks the GLB container (12-byte header, the JSON chunk, an optional BIN
 // chunk) and returns the JSON chunk's offset and length.
-std::pair<size_t, size_t> CheckGlb(const std::string& path, const std::vector<unsigned char>& bytes) {
+std::pair<size_t, size_t> CheckGlb(const std::string& path,
+                                   const std::vector<unsigned char>& bytes) {
   if (bytes.size() < 20) {
     Fail(path, "a binary glTF of " + std::to_string(bytes.size()) +
                    " bytes (the header and the JSON chunk's need 20): truncated");
@@ -898,7 +909,8 @@ std::pair<size_t, size_t> CheckGlb(const std::string& path, const std::vector<un
   }
   const uint64_t bin_at = 20 + json_length;
   if (bin_at < length) {
-    if (bin_at + 8 > length) Fail(path, "a chunk header is cut off at byte " + std::to_string(bin_at));
+    if (bin_at + 8 > length)
+      Fail(path, "a chunk header is cut off at byte " + std::to_string(bin_at));
     const uint64_t bin_length = Le32(&bytes[bin_at]);
     if (bin_at + 8 + bin_length > length) {
       Fail(path, "the BIN chunk (" + std::to_string(bin_length) + " bytes at byte " +
@@ -922,7 +934,8 @@ TriangleMesh ReadGltfMesh(const std::string& path, uintmax_t file_size,
   std::vector<unsigned char> bytes(static_cast<size_t>(file_size));
   {
     std::ifstream in(path, std::ios::binary);
-    if (!in || !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()))) {
+    if (!in || !in.read(reinterpret_cast<char*>(bytes.data()),
+                        static_cast<std::streamsize>(bytes.size()))) {
       Fail(path, "cannot read the file");
     }
   }
@@ -949,7 +962,8 @@ TriangleMesh ReadGltfMesh(const std::string& path, uintmax_t file_size,
   {
     const nlohmann::json document = nlohmann::json::parse(json, json + json_length, nullptr, false);
     if (document.is_discarded() || !document.is_object()) {
-      Fail(path, binary ? "the JSON chunk is not a JSON object" : "not a glTF file (not a JSON object)");
+      Fail(path,
+           binary ? "the JSON chunk is not a JSON object" : "not a glTF file (not a JSON object)");
     }
     const auto buffers = document.find("buffers");
     if (buffers != document.end() && buffers->is_array()) {
@@ -961,8 +975,9 @@ TriangleMesh ReadGltfMesh(const std::string& path, uintmax_t file_size,
         const std::string text = uri->get<std::string>();
         if (tinygltf::IsDataURI(text)) continue;
         if (text.rfind("data:", 0) == 0) {
-          Fail(path, "buffer " + std::to_string(b) + ": a data uri that is not base64 "
-                     "application/octet-stream or application/gltf-buffer");
+          Fail(path, "buffer " + std::to_string(b) +
+                         ": a data uri that is not base64 "
+                         "application/octet-stream or application/gltf-buffer");
         }
         const std::string decoded = UrlDecode(text);
         const std::string problem = UriProblem(decoded);
@@ -975,8 +990,8 @@ TriangleMesh ReadGltfMesh(const std::string& path, uintmax_t file_size,
   }
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&IgnoreImage, nullptr);
-  loader.SetFsCallbacks({&JailFileExists, &JailExpandFilePath, &JailReadWholeFile,
-                         &JailWriteWholeFile, &jail});
+  loader.SetFsCallbacks(
+      {&JailFileExists, &JailExpandFilePath, &JailReadWholeFile, &JailWriteWholeFile, &jail});
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
