@@ -736,6 +736,32 @@ std::string InspectLabelsJson(const std::string& text, const std::string& source
   const Json& src = json.contains("source") ? reader.Object(json["source"], "source") : none;
   out << source << ": " << reader.OptString(src, "kind", "?", "source") << " "
       << reader.OptString(src, "input", "?", "source") << "\n";
+  if (const Json* views = reader.Find(src, "silhouettes", "source")) {
+    const std::string path = "source.silhouettes";
+    reader.Object(*views, path);
+    out << "views: " << reader.Integer(reader.Member(*views, "views_used", path), path + ".views_used")
+        << " of " << reader.Integer(reader.Member(*views, "cameras", path), path + ".cameras")
+        << ", ";
+    const std::string pairing = reader.OptString(*views, "pairing", "?", path);
+    out << (pairing == "camera images" ? std::string("the cameras' images")
+                                       : "masks " + pairing);
+    const std::string threshold = reader.OptString(*views, "threshold", "", path);
+    if (!threshold.empty()) out << ", " << threshold;
+    out << "\n";
+  }
+  if (const Json* skipped = reader.Find(json, "skipped_views", "")) {
+    if (!skipped->is_array()) {
+      reader.Fail("skipped_views", "not an array (" + LabelsReader::TypeOf(*skipped) + ")");
+    }
+    for (size_t i = 0; i < skipped->size(); ++i) {
+      const std::string path = "skipped_views[" + std::to_string(i) + "]";
+      const Json& view = (*skipped)[i];
+      const std::string name = reader.OptString(view, "name", "", path);
+      out << "  left out: view " << reader.Integer(reader.Member(view, "index", path), path + ".index")
+          << (name.empty() ? "" : " (" + name + ")") << ": "
+          << reader.OptString(view, "reason", "", path) << "\n";
+    }
+  }
   out << std::setprecision(3) << "subject: height "
       << reader.Number(reader.Member(subject, "height", "subject"), "subject.height")
       << (reader.OptBool(subject, "height_estimated", false, "subject") ? " (estimated)"

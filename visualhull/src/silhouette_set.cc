@@ -162,24 +162,24 @@ std::vector<std::string> MaskPaths(SilhouetteSet* set, const SilhouetteSetReadOp
 // the view is returned as its reason ("" when the view is good), a problem
 // of the camera file is thrown.
 std::string ReadView(SilhouetteSet* set, size_t i, const std::string& path,
-                     const SilhouetteSetReadOptions& options, Mask* mask, MaskReadInfo* info) {
+                     const SilhouetteSetReadOptions& options, Mask* mask, MaskReadInfo* info,
+                     std::string* hint) {
   Camera& camera = set->cameras.cameras[i];
   const bool elsewhere = !options.masks.empty();
   if (path.empty()) {
-    return elsewhere ? "no mask in " + options.masks + " (" + set->pairing + ")"
-                     : "no image (every camera of a silhouette set needs its silhouette; "
-                       "--masks DIR_OR_GLOB reads masks apart from the cameras)";
+    if (elsewhere) return "no mask in " + options.masks + " (" + set->pairing + ")";
+    *hint = "--masks DIR_OR_GLOB reads masks apart from the cameras";
+    return "no image (every camera of a silhouette set needs its silhouette)";
   }
   const bool unknown_size = camera.width <= 0 && camera.height <= 0;
   ImageHeader header;
   try {
     header = CheckImageFile(path, options.max_image_pixels);
   } catch (const std::invalid_argument& e) {
-    std::string reason = std::string("image ") + e.what();
     if (!elsewhere && !std::filesystem::exists(path)) {
-      reason += " (--masks DIR_OR_GLOB reads masks apart from the cameras)";
+      *hint = "--masks DIR_OR_GLOB reads masks apart from the cameras";
     }
-    return reason;
+    return std::string("image ") + e.what();
   }
   if (!header.format.empty() && !unknown_size &&
       (header.width != camera.width || header.height != camera.height)) {
@@ -384,12 +384,14 @@ SilhouetteSet ReadSilhouetteSet(const std::string& dir_or_camera_file,
   for (size_t i = 0; i < paths.size(); ++i) {
     set.view_indices.push_back(static_cast<int>(i));
     set.images.push_back(paths[i]);
+    std::string hint;
     const std::string reason =
-        ReadView(&set, i, paths[i], options, &set.masks[i], &set.thresholds[i]);
+        ReadView(&set, i, paths[i], options, &set.masks[i], &set.thresholds[i], &hint);
     if (reason.empty()) continue;
     if (!options.skip_bad_views) {
-      throw std::invalid_argument(CameraLabelOf(set, i) + ": " + reason +
-                                  " (--skip-bad-views leaves such a view out)");
+      throw std::invalid_argument(CameraLabelOf(set, i) + ": " + reason + " (" +
+                                  (hint.empty() ? "" : hint + "; ") +
+                                  "--skip-bad-views leaves such a view out)");
     }
     drop[i] = true;
     set.skipped.push_back(
