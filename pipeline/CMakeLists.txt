@@ -5,6 +5,7 @@ add_library(poseinit_pipeline
   src/bench_render.cc
   src/bench_skeleton.cc
   src/bench_synth.cc
+  src/camera_check.cc
   src/evaluate.cc
   src/label.cc
   src/labels_io.cc

@@ -223,6 +223,33 @@ std::vector<TextItem> WrapList(const std::string& prefix,
   return lines;
 }
 
+// Splits `text` at spaces into lines no wider than max_width pixels (a
+// word wider than that gets a line of its own).
+std::vector<TextItem> WrapWords(const std::string& text, double max_width, const Sizes& s) {
+  std::vector<TextItem> lines;
+  std::string current;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(start, end - start);
+    start = end + 1;
+    if (word.empty()) continue;
+    const std::string longer = current.empty() ? word : current + " " + word;
+    if (!current.empty() &&
+        MakeText(longer, s.font_scale, s.text_thickness, s.text_halo).width > max_width) {
+      lines.push_back(MakeText(current, s.font_scale, s.text_thickness, s.text_halo));
+      current = word;
+    } else {
+      current = longer;
+    }
+  }
+  if (!current.empty()) {
+    lines.push_back(MakeText(current, s.font_scale, s.text_thickness, s.text_halo));
+  }
+  return lines;
+}
+
 // A projected, clipped piece of skeleton line, in pixels.
 struct Segment {
   Eigen::Vector2d a, b;
@@ -557,6 +584,9 @@ RgbImage DrawOverlay(const Camera& camera, const RgbImage& background,
   {
     const double max_text = std::max(1.0, width - 2 * s.margin);
     std::vector<TextItem> notes;
+    for (const std::string& note : drawing.notes) {
+      for (TextItem& line : WrapWords(note, max_text, s)) notes.push_back(line);
+    }
     if (!not_found.empty()) {
       for (TextItem& line : WrapList("not found", not_found, max_text, s)) {
         notes.push_back(line);

@@ -93,6 +93,10 @@ struct SkeletonDrawing {
   std::vector<Label> labels;
   /// Text for the top-left corner ("view 03"); empty: none.
   std::string caption;
+  /// Lines of text for the bottom-left corner, above the "not found" and
+  /// "outside view" lists, each wrapped at spaces to the image's width
+  /// (poseinit cameras check says there how the view fails); empty: none.
+  std::vector<std::string> notes;
 };
 
 /// Sizes and colours of DrawOverlay. Lengths are in pixels of a 640 by 480
@@ -143,7 +147,8 @@ struct OverlayStyle {
 ///   the least skeleton line;
 /// - in the bottom-left corner "not found: ..." for labels not found, and
 ///   "outside view: ..." for found labels behind the camera or outside the
-///   image; the caption in the top-left corner.
+///   image; above them the drawing's notes; the caption in the top-left
+///   corner.
 /// The result has the background's size. Throws std::invalid_argument when
 /// the camera fails Camera::Check() ("camera NAME: ..."), the style fails
 /// Check(), the background fails RgbImage::Check() or is not camera.width
