@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -124,6 +125,61 @@ TEST_F(RealInputsCliTest, MasksInAnotherFolderUnderOtherNamesPairByOrder) {
   fs::remove(dir_ / "silhouettes" / "sil_05.png");
   ExpectOneLineError(Label(cameras, "unpaired", "--masks " + Quoted(dir_ / "silhouettes")),
                      "7 masks for 8 cameras", "camera #0 (cam00)");
+}
+
+TEST_F(RealInputsCliTest, AProjectionListWithMasksApartLabelsAsTheRig) {
+  // The ETH/Oxford layout: a count, then "name p11 ... p34" per camera (no
+  // image sizes, names unlike the masks'), and the masks in silhouettes/.
+  // P = K [R | t] from the rig's own cameras.yaml, computed here.
+  // cameras.yaml has K, R and t as flow sequences of numbers, row-major.
+  const std::string yaml = Slurp(base_ / "views" / "cameras.yaml");
+  const auto numbers_after = [&](size_t from, const std::string& key, size_t count,
+                                 size_t* end) {
+    const size_t at = yaml.find(key + ": [", from);
+    EXPECT_NE(at, std::string::npos) << key;
+    std::vector<double> values;
+    size_t p = at + key.size() + 3;
+    while (values.size() < count) {
+      size_t used = 0;
+      values.push_back(std::stod(yaml.substr(p), &used));
+      p += used;
+      while (p < yaml.size() && (yaml[p] == ',' || yaml[p] == ' ')) ++p;
+    }
+    *end = p;
+    return values;
+  };
+  std::string list = "8\n";
+  size_t at = 0;
+  for (int v = 0; v < 8; ++v) {
+    size_t end = 0;
+    const std::vector<double> k = numbers_after(at, "K", 9, &end);
+    const std::vector<double> r = numbers_after(end, "R", 9, &end);
+    const std::vector<double> t = numbers_after(end, "t", 3, &end);
+    at = end;
+    list += "david_0" + std::to_string(v);
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 4; ++col) {
+        double p = 0;
+        for (int i = 0; i < 3; ++i) p += k[3 * row + i] * (col < 3 ? r[3 * i + col] : t[i]);
+        char text[40];
+        std::snprintf(text, sizeof(text), " %.17g", p);
+        list += text;
+      }
+    }
+    list += "\n";
+  }
+  fs::create_directories(dir_ / "eth" / "silhouettes");
+  Write("eth/david.txt", list);
+  for (int v = 0; v < 8; ++v) {
+    fs::copy_file(base_ / "views" / ("cam0" + std::to_string(v) + ".png"),
+                  dir_ / "eth" / "silhouettes" / ("sil_0" + std::to_string(v) + ".png"));
+  }
+  const RunResult run = Label(dir_ / "eth" / "david.txt", "eth",
+                              "--masks " + Quoted(dir_ / "eth" / "silhouettes"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("masks by order"), std::string::npos) << run.out;
+  // The decomposed cameras agree with the rig's to rounding.
+  ExpectSameLabels(Labels("eth"), 1e-6, "projection list");
 }
 
 TEST_F(RealInputsCliTest, SoftMasksGiveTheLabelsOfTheBinaryOnes) {

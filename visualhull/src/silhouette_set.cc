@@ -168,8 +168,9 @@ std::string ReadView(SilhouetteSet* set, size_t i, const std::string& path,
   const bool elsewhere = !options.masks.empty();
   if (path.empty()) {
     if (elsewhere) return "no mask in " + options.masks + " (" + set->pairing + ")";
-    *hint = "--masks DIR_OR_GLOB reads masks apart from the cameras";
-    return "no image (every camera of a silhouette set needs its silhouette)";
+    *hint = "every camera of a silhouette set needs its silhouette: --masks DIR_OR_GLOB reads "
+            "masks apart from the cameras";
+    return "no image";
   }
   const bool unknown_size = camera.width <= 0 && camera.height <= 0;
   ImageHeader header;
