@@ -104,7 +104,8 @@ int RunCamerasCheck(int argc, char** argv) {
     bool bad;
     std::string name;
   };
-  const double median = MedianInForeground(checks);
+  // (No "low" flags beside views left out: see MedianInForeground.)
+  const double median = set.skipped.empty() ? MedianInForeground(checks) : -1;
   std::vector<Line> lines;
   std::vector<std::string> low;
   for (size_t v = 0; v < checks.size(); ++v) {

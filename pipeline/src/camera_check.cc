@@ -53,7 +53,8 @@ std::string Ranges(const std::vector<int>& values) {
 
 std::string LowText(double median) {
   return "(low: the views' median is " + Percent(median) +
-         "; a flipped, mirrored or wrong image, or a wrong camera?)";
+         "; a mask missing part of the subject (--threshold?), a flipped, mirrored or wrong "
+         "image, or a wrong camera?)";
 }
 
 }  // namespace
@@ -61,7 +62,8 @@ std::string LowText(double median) {
 double MedianInForeground(const std::vector<ViewConeCheck>& checks) {
   std::vector<double> values;
   for (const ViewConeCheck& check : checks) {
-    if (check.meets_others && check.in_foreground >= 0) values.push_back(check.in_foreground);
+    if (!check.meets_others) return -1;
+    if (check.in_foreground >= 0) values.push_back(check.in_foreground);
   }
   if (values.empty()) return -1;
   std::sort(values.begin(), values.end());

@@ -263,6 +263,29 @@ TEST_F(CamerasCheckCliTest, OpenGlConventionAndAMissingMaskAreReported) {
   EXPECT_FALSE(fs::exists(dir_ / "check" / "check_01.png"));
 }
 
+TEST_F(CamerasCheckCliTest, AnImageFlippedAboutTheSubjectsMiddleIsFlaggedLow) {
+  // A standing subject fills the middle rows: flipped upside down, its
+  // silhouette still meets the others' volume (exit 0) but holds less of it
+  // than the other views' do.
+  const fs::path base = MakeViews("standing", "flipped");
+  const fs::path mask = base / "views" / "cam05.png";
+  cv::Mat image = cv::imread(mask.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(image.empty());
+  cv::Mat flipped;
+  cv::flip(image, flipped, 0);
+  ASSERT_TRUE(cv::imwrite(mask.string(), flipped));
+  const RunResult run = Run("cameras check " + Quoted(base / "views"));
+  EXPECT_EQ(run.exit_code, 0) << run.err << run.out;
+  const std::vector<std::string> lines = Lines(run.out);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back(), "all 8 views meet the others'; low in the silhouette: 5 (cam05) (see its line)");
+  for (const std::string& line : lines) {
+    if (line.rfind("view ", 0) != 0) continue;
+    const bool five = line.rfind("view 5 (cam05): meets the others'", 0) == 0;
+    EXPECT_EQ(line.find("(low: the views' median is") != std::string::npos, five) << line;
+  }
+}
+
 TEST_F(CamerasCheckCliTest, BadOptionsAreOneLineErrors) {
   const fs::path base = MakeViews("standing", "options");
   ExpectOneLineError(Run("cameras check " + Quoted(base / "views") + " --threshold 300"),

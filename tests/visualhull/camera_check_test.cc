@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "poseinit/visualhull/camera.h"
+#include "poseinit/visualhull/camera_check.h"
 #include "poseinit/visualhull/hull.h"
 #include "poseinit/visualhull/rig.h"
 #include "poseinit/visualhull/silhouette.h"
@@ -302,6 +303,49 @@ TEST(CameraCheck, AGivenBoxIsRespected) {
     EXPECT_FALSE(check.meets_others);
     EXPECT_NE(check.problem.find("--bbox"), std::string::npos) << check.problem;
   }
+}
+
+TEST(CameraCheck, BoxEdgesAreCutToTheirPartsInFrontOfTheCamera) {
+  // A camera at the origin looking along +z.
+  Camera camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = camera.fy = 500;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  const Eigen::AlignedBox3d ahead(Vector3d(-1, -1, 2), Vector3d(1, 1, 4));
+  std::vector<Segment3d> edges = BoxEdgesInFront(camera, ahead);
+  ASSERT_EQ(edges.size(), 12u);
+  double length = 0;
+  for (const Segment3d& edge : edges) length += (edge[1] - edge[0]).norm();
+  EXPECT_NEAR(length, 4 * 2 + 4 * 2 + 4 * 2, 1e-12);
+
+  // Through the camera's plane: the four edges on the face z = -1 go, the
+  // four along z start at the near plane.
+  const Eigen::AlignedBox3d through(Vector3d(-1, -1, -1), Vector3d(1, 1, 3));
+  edges = BoxEdgesInFront(camera, through, 0.01);
+  ASSERT_EQ(edges.size(), 8u);
+  int along_z = 0;
+  for (const Segment3d& edge : edges) {
+    for (const Vector3d& end : edge) {
+      EXPECT_GE(end.z(), 0.01 - 1e-12);
+      EXPECT_TRUE(camera.Project(end).allFinite());
+    }
+    if (std::abs(edge[0].z() - edge[1].z()) > 1e-9) {
+      ++along_z;
+      EXPECT_NEAR(std::min(edge[0].z(), edge[1].z()), 0.01, 1e-12);
+      EXPECT_NEAR(std::max(edge[0].z(), edge[1].z()), 3.0, 1e-12);
+    }
+  }
+  EXPECT_EQ(along_z, 4);
+
+  // Behind the camera, or empty: nothing.
+  EXPECT_TRUE(BoxEdgesInFront(camera, Eigen::AlignedBox3d(Vector3d(-1, -1, -4),
+                                                          Vector3d(1, 1, -2)))
+                  .empty());
+  Eigen::AlignedBox3d none;
+  none.setEmpty();
+  EXPECT_TRUE(BoxEdgesInFront(camera, none).empty());
 }
 
 }  // namespace

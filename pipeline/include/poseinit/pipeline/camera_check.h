@@ -45,15 +45,19 @@ RgbImage DrawViewCheck(const CameraSet& cameras, size_t view, const Mask& mask,
                        const ViewConeCheck& check, const std::vector<int>& indices = {},
                        double median = -1);
 
-/// The median of in_foreground over the views that meet the others and
-/// have it (-1 when none has).
+/// The median of in_foreground over the views that have it; -1 when none
+/// has, or when a view does not meet the others' (the views are then
+/// tested against fewer others, whose common volume is larger, and their
+/// fractions are lower for that alone: with a ring of 8, the view opposite
+/// a bad one loses the only other view of its own profile).
 double MedianInForeground(const std::vector<ViewConeCheck>& checks);
 
 /// True when a view meets the others' but its in_foreground is more than
 /// 15 points under `median` (MedianInForeground): most of the others'
-/// volume is in its silhouette, but less than in the other views' (an
-/// image flipped about the subject's own middle, a mirrored image, a
-/// camera moved to where the subject looks alike: see its picture).
+/// volume is in its silhouette, but less than in the other views' (a mask
+/// that lost part of the subject to its threshold, an image flipped about
+/// the subject's own middle, a camera moved to where the subject looks
+/// alike: see its picture).
 bool LowInForeground(const ViewConeCheck& check, double median);
 
 /// The line poseinit cameras check prints for a view (no newline), INDEX
@@ -64,8 +68,9 @@ bool LowInForeground(const ViewConeCheck& check, double median);
 /// ... 0% in its silhouette: PROBLEM"; "view 4 (cam04): NOT CHECKED:
 /// PROBLEM" for a view that cannot be tested. Percentages are rounded
 /// down, so that 0% means none and 100% all. When LowInForeground(check,
-/// median), "(low: the views' median is 97%; a flipped, mirrored or wrong
-/// image, or a wrong camera?)" follows.
+/// median), "(low: the views' median is 97%; a mask missing part of the
+/// subject (--threshold?), a flipped, mirrored or wrong image, or a wrong
+/// camera?)" follows.
 std::string ViewCheckLine(int index, const std::string& name, const ViewConeCheck& check,
                           double median = -1);
 
