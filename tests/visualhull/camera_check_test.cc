@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -48,6 +50,29 @@ Mask BallMask(const Camera& camera, const Vector3d& centre = kBall, double radiu
       const double along = (centre - eye).dot(ray);
       if (along <= 0) continue;
       if ((eye + along * ray - centre).norm() <= radius) mask.Set(x, y, true);
+    }
+  }
+  return mask;
+}
+
+// The ball's silhouette in a camera with distortion: each pixel's ray from
+// cv::undistortPoints.
+Mask DistortedBallMask(const Camera& camera) {
+  Mask mask(camera.width, camera.height);
+  std::vector<cv::Point2d> pixels, rays;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) pixels.emplace_back(x, y);
+  }
+  const cv::Mat k = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy,
+                     0, 0, 1);
+  cv::undistortPoints(pixels, rays, k, cv::Mat(camera.distortion));
+  const Eigen::Matrix3d world_from_camera = camera.camera_from_world_rotation.transpose();
+  const Vector3d eye = camera.Center();
+  for (size_t p = 0; p < rays.size(); ++p) {
+    const Vector3d ray = (world_from_camera * Vector3d(rays[p].x, rays[p].y, 1)).normalized();
+    const double along = (kBall - eye).dot(ray);
+    if (along > 0 && (eye + along * ray - kBall).norm() <= kRadius) {
+      mask.Set(static_cast<int>(pixels[p].x), static_cast<int>(pixels[p].y), true);
     }
   }
   return mask;
@@ -257,6 +282,51 @@ TEST(CameraCheck, AFlippedImageWhoseConeStillMeetsFailsTheFineTest) {
     EXPECT_EQ(std::count(checks[i].others.begin(), checks[i].others.end(), 4), 0);
     EXPECT_GT(checks[i].in_foreground, 0.5);
   }
+  // The cones meet, the silhouettes do not: the carve ends empty, and says
+  // where to look.
+  const std::string error = ErrorOf([&] { CarveVisualHull(cameras, masks); });
+  EXPECT_NE(error.find("hull is empty"), std::string::npos) << error;
+  EXPECT_NE(error.find("; see poseinit cameras check VIEWS"), std::string::npos) << error;
+}
+
+TEST(CameraCheck, DistortedCamerasAreCheckedWithTheirDistortion) {
+  CameraSet cameras = Ring(8);
+  for (Camera& camera : cameras.cameras) camera.distortion = {-0.25, 0.08, 0.001, -0.001, 0.0};
+  std::vector<Mask> masks;
+  for (const Camera& camera : cameras.cameras) masks.push_back(DistortedBallMask(camera));
+  std::vector<ViewConeCheck> checks = CheckViewCones(cameras, masks, HullOptions());
+  EXPECT_TRUE(Failing(checks).empty());
+  for (const ViewConeCheck& check : checks) {
+    EXPECT_DOUBLE_EQ(check.in_image, 1.0) << check.label;
+    EXPECT_GT(check.in_foreground, 0.7) << check.label;
+  }
+  masks[6] = FlippedVertically(masks[6]);
+  checks = CheckViewCones(cameras, masks, HullOptions());
+  EXPECT_EQ(Failing(checks), std::vector<int>({6})) << checks[6].problem;
+  EXPECT_NE(checks[6].problem.find("flipped image axis"), std::string::npos) << checks[6].problem;
+}
+
+TEST(CameraCheck, EveryEmptyHullMessageNamesTheCheck) {
+  const CameraSet cameras = Ring(8);
+  std::vector<Mask> masks = BallMasks(cameras);
+  masks[2] = FlippedVertically(masks[2]);
+  masks[6] = FlippedVertically(masks[6]);
+  // Two bad views, one allowed to miss: no 7 of the 8 cones meet.
+  HullOptions one_miss;
+  one_miss.max_misses = 1;
+  std::string error = ErrorOf([&] { CarveVisualHull(cameras, masks, one_miss); });
+  EXPECT_NE(error.find("hull is empty: no 7 of the 8 silhouette cones share a volume"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("; see poseinit cameras check VIEWS"), std::string::npos) << error;
+  // A given box: every voxel is carved away.
+  HullOptions boxed;
+  boxed.bbox = Eigen::AlignedBox3d(Vector3d(-1, 0, -1), Vector3d(1, 2.2, 1));
+  error = ErrorOf([&] { CarveVisualHull(cameras, masks, boxed); });
+  EXPECT_NE(error.find("hull is empty: no voxel centre"), std::string::npos) << error;
+  EXPECT_NE(error.find("; see poseinit cameras check VIEWS"), std::string::npos) << error;
+  // And the check names both views.
+  EXPECT_EQ(Failing(CheckViewCones(cameras, masks, HullOptions())), std::vector<int>({2, 6}));
 }
 
 TEST(CameraCheck, ViewsThatCannotBeUsedAreReportedNotThrown) {
