@@ -90,12 +90,12 @@ std::vector<TruthCamera> Ring(int distortion_terms) {
 }
 
 // 27 points about the origin, `scale` metres apart.
-std::vector<cv::Point3d> Points(double scale = 1) {
+std::vector<cv::Point3d> Points(double scale = 1, double z = 0) {
   std::vector<cv::Point3d> points;
   for (int i = 0; i < 27; ++i) {
     points.emplace_back(scale * (0.4 * (i % 3 - 1) + 0.013 * i),
                         scale * (0.4 * (i / 3 % 3 - 1) - 0.007 * i),
-                        scale * (0.5 * (i / 9 - 1) + 0.01 * i));
+                        z + scale * (0.5 * (i / 9 - 1) + 0.01 * i));
   }
   return points;
 }
@@ -104,9 +104,10 @@ std::vector<cv::Point3d> Points(double scale = 1) {
 // cv::projectPoints does with the truth, within `tolerance` px, with the
 // truth's image size (unless `size` is false).
 void ExpectProjectsAsTruth(const CameraSet& set, const std::vector<TruthCamera>& truth,
-                           double tolerance = 1e-6, bool size = true, double scale = 1) {
+                           double tolerance = 1e-6, bool size = true, double scale = 1,
+                           double z = 0) {
   ASSERT_EQ(set.cameras.size(), truth.size());
-  const std::vector<cv::Point3d> points = Points(scale);
+  const std::vector<cv::Point3d> points = Points(scale, z);
   for (size_t c = 0; c < truth.size(); ++c) {
     const TruthCamera& t = truth[c];
     std::vector<cv::Point2d> pixels;
@@ -526,6 +527,30 @@ TEST(CameraFormats, OpenCvCalibrationLayouts) {
   ExpectProjectsAsTruth(ReadCameraSet(dir + "/seq.yaml"), truth);
 }
 
+TEST(CameraFormats, OpenCvStereoCalibrateFile) {
+  // stereoCalibrate's M1 D1 M2 D2 R T: camera 1 at the origin, camera 2 at
+  // R, T (camera2_from_camera1).
+  std::vector<TruthCamera> truth = Ring(5);
+  truth.resize(2);
+  truth[0].rvec = cv::Vec3d(0, 0, 0);
+  truth[0].tvec = cv::Vec3d(0, 0, 0);
+  truth[1].rvec = cv::Vec3d(0.01, 0.2, -0.02);
+  truth[1].tvec = cv::Vec3d(-0.3, 0.01, 0.05);
+  const std::string dir = Folder("stereo");
+  const std::string path = dir + "/stereo.yml";
+  {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    fs << "image_size" << std::vector<int>{640, 480};
+    fs << "M1" << cv::Mat(truth[0].k) << "D1" << cv::Mat(truth[0].distortion).reshape(1, 1);
+    fs << "M2" << cv::Mat(truth[1].k) << "D2" << cv::Mat(truth[1].distortion).reshape(1, 1);
+    fs << "R" << cv::Mat(truth[1].R()) << "T" << cv::Mat(truth[1].tvec);
+    fs << "E" << cv::Mat::eye(3, 3, CV_64F) << "F" << cv::Mat::eye(3, 3, CV_64F);
+  }
+  const CameraSet set = ReadCameraSet(path);
+  ExpectProjectsAsTruth(set, truth, 1e-6, true, 1, 3.0);
+  EXPECT_EQ(set.cameras[1].name, "stereo_2");
+}
+
 TEST(CameraFormats, PoseinitYamlDirectives) {
   const std::vector<TruthCamera> truth = Ring(5);
   std::string body = "schema_version: 1\ncameras:\n";
@@ -902,6 +927,39 @@ TEST(CameraFormats, MalformedOpenCv) {
   fs::create_directories(dir + "/empty");
   EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/empty", Format(CameraFormat::kOpenCv)); },
                      dir + "/empty", {"no OpenCV calibration files"}));
+}
+
+// ---------------------------------------------------------------------------
+// testdata/cameras: one camera set in every format.
+
+TEST(CameraFormats, TestdataFilesAreTheSameCameras) {
+  const fs::path dir = fs::path(__FILE__).parent_path() / ".." / ".." / "testdata" / "cameras";
+  if (!fs::exists(dir / "poseinit.yaml")) GTEST_SKIP() << dir << " is absent";
+  const CameraSet reference = ReadCameraSet((dir / "poseinit.yaml").string());
+  ASSERT_EQ(reference.cameras.size(), 3u);
+  CameraReadOptions sized;
+  sized.image_size = std::make_pair(640, 480);
+  for (const char* name :
+       {"poseinit_no_directive.yaml", "middlebury_par.txt", "projections.txt", "colmap_text",
+        "colmap_binary", "anipose.toml", "opencv_calibration.yml"}) {
+    SCOPED_TRACE(name);
+    const CameraSet set = ReadCameraSet((dir / name).string(), sized);
+    ASSERT_EQ(set.cameras.size(), reference.cameras.size());
+    for (size_t i = 0; i < set.cameras.size(); ++i) {
+      const Camera& a = set.cameras[i];
+      const Camera& b = reference.cameras[i];
+      EXPECT_EQ(fs::path(a.name).stem().string(), b.name);
+      EXPECT_EQ(a.width, b.width);
+      EXPECT_EQ(a.height, b.height);
+      EXPECT_NEAR(a.fx, b.fx, 1e-9);
+      EXPECT_NEAR(a.fy, b.fy, 1e-9);
+      EXPECT_NEAR(a.cx, b.cx, 1e-9);
+      EXPECT_NEAR(a.cy, b.cy, 1e-9);
+      EXPECT_TRUE(a.distortion.empty());
+      EXPECT_LT((a.camera_from_world_rotation - b.camera_from_world_rotation).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((a.camera_from_world_translation - b.camera_from_world_translation).cwiseAbs().maxCoeff(), 1e-12);
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------

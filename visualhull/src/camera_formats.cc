@@ -50,6 +50,14 @@ std::vector<double> FitDistortion(std::vector<double> d, const std::string& key)
   return d;
 }
 
+// Calibration formats write "no distortion" as zeros (distortions = [0, 0,
+// 0, 0, 0]); poseinit's camera then has none (an empty list), as the same
+// camera read from poseinit's YAML.
+std::vector<double> NoneIfZero(std::vector<double> d) {
+  if (std::all_of(d.begin(), d.end(), [](double v) { return v == 0; })) d.clear();
+  return d;
+}
+
 // ---------------------------------------------------------------------------
 // Detection.
 
@@ -596,6 +604,7 @@ Camera ColmapCamera(const std::string& path, const std::string& where,
   }
   camera.cx -= 0.5;
   camera.cy -= 0.5;
+  camera.distortion = NoneIfZero(camera.distortion);
   return camera;
 }
 
@@ -797,7 +806,7 @@ Camera ReadOpenCvCamera(const cv::FileNode& node, const std::string& base_dir,
   } catch (const std::invalid_argument& e) {
     throw NodeError(k_key + ": " + e.what());
   }
-  camera.distortion = distortion;
+  camera.distortion = NoneIfZero(distortion);
   camera.name = *name;
   camera.image = image;
   return camera;
@@ -824,11 +833,80 @@ void AddOpenCvCamera(const cv::FileNode& node, const std::string& default_name,
   }
 }
 
+// stereoCalibrate's file (M1 D1 M2 D2 R T [R1 R2 P1 P2 Q E F]): camera 1 at
+// the world's origin (identity pose), camera 2 at R, T (camera2_from_camera1,
+// as stereoCalibrate returns them).
+void AddStereoCameras(const cv::FileNode& root, const std::string& path,
+                      const std::string& base_dir, const CameraReadOptions& options,
+                      CameraSet* set) {
+  for (int index = 1; index <= 2; ++index) {
+    const std::string m = "M" + std::to_string(index), d = "D" + std::to_string(index);
+    const std::string name = Stem(path) + "_" + std::to_string(index);
+    const std::string where = CameraLabel(set->cameras.size(), name);
+    Camera camera;
+    try {
+      std::string image;
+      int width = 0, height = 0;
+      bool sized = false;
+      for (const char* key : {"image_size", "imageSize", "size"}) {
+        if (sized || root[key].isNone()) continue;
+        const Eigen::MatrixXd size = ReadMatrix(root[key], key, 2, 1);
+        if (size(0) != std::floor(size(0)) || size(1) != std::floor(size(1)) ||
+            !(size(0) >= 1 && size(0) <= 1e5 && size(1) >= 1 && size(1) <= 1e5)) {
+          throw NodeError(std::string(key) + ": not two whole numbers of pixels");
+        }
+        width = static_cast<int>(size(0));
+        height = static_cast<int>(size(1));
+        sized = true;
+      }
+      if (!root["image_width"].isNone() || !root["image_height"].isNone()) {
+        width = ReadInt(Required(root, "image_width"), "image_width");
+        height = ReadInt(Required(root, "image_height"), "image_height");
+        sized = true;
+      }
+      if (!sized) {
+        ResolveImageSize(base_dir, name, path, where, options, &width, &height, &image);
+      } else {
+        image = FindImage(base_dir, name);
+      }
+      const Eigen::Matrix3d k = ReadMatrix(Required(root, m), m, 3, 3);
+      Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+      Eigen::Vector3d t = Eigen::Vector3d::Zero();
+      if (index == 2) {
+        const cv::FileNode rn = Required(root, "R");
+        const bool vector = (rn.isSeq() && rn.size() == 3) ||
+                            (rn.isMap() && rn["data"].isSeq() && rn["data"].size() == 3);
+        r = vector ? RotationFromRodrigues(ReadVector3(rn, "R"))
+                   : Eigen::Matrix3d(ReadMatrix(rn, "R", 3, 3));
+        t = ReadVector3(Required(root, "T"), "T");
+      }
+      try {
+        camera = CameraFromKRt(k, r, t, width, height);
+      } catch (const std::invalid_argument& e) {
+        throw NodeError(m + ": " + e.what());
+      }
+      if (!root[d].isNone()) {
+        camera.distortion = NoneIfZero(FitDistortion(ReadDistortion(root[d], d), d));
+      }
+      camera.name = name;
+      camera.image = image;
+    } catch (const NodeError& e) {
+      Fail(path, where + ": " + e.what());
+    }
+    CheckCameraUnlessUnsized(camera, path, where);
+    set->cameras.push_back(std::move(camera));
+  }
+}
+
 void ReadOpenCvInto(const std::string& path, const cv::FileStorage& storage, int line_shift,
                     const std::string& base_dir, const CameraReadOptions& options,
                     CameraSet* set) {
   try {
     const cv::FileNode root = storage.root();
+    if (root.isMap() && !root["M1"].isNone() && !root["M2"].isNone()) {
+      AddStereoCameras(root, path, base_dir, options, set);
+      return;
+    }
     if (HasCameraMatrix(root)) {
       AddOpenCvCamera(root, Stem(path), path, base_dir, options, set);
       return;
@@ -1091,7 +1169,7 @@ CameraSet ReadToml(const std::string& path, const CameraReadOptions& options) {
     } catch (const std::invalid_argument& e) {
       Fail(path, matrix_at + ": matrix: " + e.what());
     }
-    camera.distortion = distortion;
+    camera.distortion = NoneIfZero(distortion);
     camera.name = name;
     camera.image = image;
     CheckCameraUnlessUnsized(camera, path, at);

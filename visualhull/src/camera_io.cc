@@ -1164,23 +1164,6 @@ bool ParseCameraFormat(const std::string& name, CameraFormat* format) {
   return false;
 }
 
-namespace {
-
-// Calibration formats write "no distortion" as zeros (distortions = [0, 0,
-// 0, 0, 0]); poseinit's cameras then have none (an empty list), as the
-// same camera read from poseinit's YAML.
-CameraSet WithoutZeroDistortion(CameraSet set) {
-  for (Camera& camera : set.cameras) {
-    if (std::all_of(camera.distortion.begin(), camera.distortion.end(),
-                    [](double d) { return d == 0; })) {
-      camera.distortion.clear();
-    }
-  }
-  return set;
-}
-
-}  // namespace
-
 CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& options) {
   std::error_code error;
   const bool pattern = path.find_first_of("*?[") != std::string::npos &&
@@ -1214,10 +1197,9 @@ CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& option
       RequireFile(path);
       return ReadMatrices(path);
     case CameraFormat::kProjectionList: return ReadProjectionList(path, options);
-    case CameraFormat::kColmap: return WithoutZeroDistortion(ReadColmap(path, options));
-    case CameraFormat::kOpenCv:
-      return WithoutZeroDistortion(ReadOpenCvCalibration(path, options));
-    case CameraFormat::kToml: return WithoutZeroDistortion(ReadToml(path, options));
+    case CameraFormat::kColmap: return ReadColmap(path, options);
+    case CameraFormat::kOpenCv: return ReadOpenCvCalibration(path, options);
+    case CameraFormat::kToml: return ReadToml(path, options);
     case CameraFormat::kAuto: break;
   }
   Fail(path, "unknown camera file type (poseinit YAML/XML, Middlebury *_par.txt, projection "
