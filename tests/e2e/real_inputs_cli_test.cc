@@ -124,7 +124,7 @@ TEST_F(RealInputsCliTest, MasksInAnotherFolderUnderOtherNamesPairByOrder) {
   // Seven masks for eight cameras, names unrelated: one error with both counts.
   fs::remove(dir_ / "silhouettes" / "sil_05.png");
   ExpectOneLineError(Label(cameras, "unpaired", "--masks " + Quoted(dir_ / "silhouettes")),
-                     "7 masks for 8 cameras", "camera #0 (cam00)");
+                     "7 masks for 8 cameras", "no camera's image or name has the stem of a mask");
 }
 
 TEST_F(RealInputsCliTest, AProjectionListWithMasksApartLabelsAsTheRig) {

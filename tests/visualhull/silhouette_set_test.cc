@@ -142,6 +142,20 @@ TEST(SilhouetteSetMasks, PairedByStemWhateverTheOrderAndTheExtras) {
   EXPECT_EQ(swapped.pairing, "by name stem");
   EXPECT_EQ(swapped.masks[0].pixels, views.masks[3].pixels);
   EXPECT_EQ(swapped.masks[3].pixels, views.masks[0].pixels);
+  // One mask missing: an error, or with skip_bad_views that camera left out.
+  fs::remove(dir / "masks" / "cam02.pgm");
+  ExpectHas(ErrorOf([&] { ReadSilhouetteSet(dir.string(), options); }),
+            {"3 masks for 4 cameras", "1 of the cameras match no mask by name (camera #2 (cam02))"});
+  // An extra mask makes the counts equal; the order would shift cam03's.
+  fs::copy_file(dir / "masks" / "cam01.pgm", dir / "masks" / "cam04.pgm");  // no such camera
+  ExpectHas(ErrorOf([&] { ReadSilhouetteSet(dir.string(), options); }),
+            {"4 masks for 4 cameras", "in order camera #3 (cam03) would take cam04.pgm though cam03.pgm has its name"});
+  options.skip_bad_views = true;
+  const SilhouetteSet three = ReadSilhouetteSet(dir.string(), options);
+  EXPECT_EQ(three.pairing, "by name stem");
+  EXPECT_EQ(three.view_indices, (std::vector<int>{0, 1, 3}));
+  ASSERT_EQ(three.skipped.size(), 1u);
+  ExpectHas(three.skipped[0].reason, {"no mask of its name in " + options.masks});
 }
 
 TEST(SilhouetteSetMasks, NeitherStemsNorCountsMatchIsOneError) {

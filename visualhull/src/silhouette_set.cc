@@ -146,7 +146,7 @@ std::vector<std::string> MaskPaths(SilhouetteSet* set, const SilhouetteSetReadOp
   }
   const std::vector<std::string> masks = ListMasks(options.masks);
   const std::vector<size_t> pairs =
-      PairMasks(set->cameras, masks, options.masks, &set->pairing);
+      PairMasks(set->cameras, masks, options.masks, &set->pairing, options.skip_bad_views);
   for (size_t i = 0; i < n; ++i) {
     if (pairs[i] == std::numeric_limits<size_t>::max()) continue;
     paths[i] = masks[pairs[i]];
@@ -167,7 +167,7 @@ std::string ReadView(SilhouetteSet* set, size_t i, const std::string& path,
   Camera& camera = set->cameras.cameras[i];
   const bool elsewhere = !options.masks.empty();
   if (path.empty()) {
-    if (elsewhere) return "no mask in " + options.masks + " (" + set->pairing + ")";
+    if (elsewhere) return "no mask of its name in " + options.masks;
     *hint = "every camera of a silhouette set needs its silhouette: --masks DIR_OR_GLOB reads "
             "masks apart from the cameras";
     return "no image";
@@ -291,7 +291,8 @@ std::vector<std::string> ListMasks(const std::string& masks) {
 }
 
 std::vector<size_t> PairMasks(const CameraSet& cameras, const std::vector<std::string>& masks,
-                              const std::string& source, std::string* pairing) {
+                              const std::string& source, std::string* pairing,
+                              bool allow_unmatched) {
   const size_t none = std::numeric_limits<size_t>::max();
   const size_t n = cameras.cameras.size();
   std::multimap<std::string, size_t> by_stem;
@@ -302,6 +303,8 @@ std::vector<size_t> PairMasks(const CameraSet& cameras, const std::vector<std::s
   std::vector<size_t> unmatched;
   std::set<size_t> used;
   bool by_stem_ok = true;
+  bool ambiguous = false;
+  std::vector<size_t> named(n, none);  // the one mask of a camera's name
   for (size_t i = 0; i < n; ++i) {
     const Camera& camera = cameras.cameras[i];
     std::set<std::string> keys;
@@ -315,27 +318,50 @@ std::vector<size_t> PairMasks(const CameraSet& cameras, const std::vector<std::s
       const auto [begin, end] = by_stem.equal_range(key);
       for (auto it = begin; it != end; ++it) found.insert(it->second);
     }
+    if (found.size() == 1) named[i] = *found.begin();
     if (found.size() == 1 && !used.count(*found.begin())) {
       pairs[i] = *found.begin();
       used.insert(pairs[i]);
     } else {
       by_stem_ok = false;
-      if (found.empty()) unmatched.push_back(i);
+      if (found.empty()) {
+        unmatched.push_back(i);
+      } else {
+        ambiguous = true;
+      }
     }
   }
   if (by_stem_ok) {
     if (pairing) *pairing = "by name stem";
     return pairs;
   }
-  if (masks.size() == n) {
+  // In order, unless that gives a camera another mask than the one of its
+  // name (a mask missing and an extra one: the order would shift).
+  size_t contradiction = none;
+  for (size_t i = 0; i < n && contradiction == none; ++i) {
+    if (named[i] != none && named[i] != i) contradiction = i;
+  }
+  if (masks.size() == n && contradiction == none) {
     for (size_t i = 0; i < n; ++i) pairs[i] = i;
     if (pairing) *pairing = "by order";
     return pairs;
   }
+  if (allow_unmatched && !ambiguous && unmatched.size() < n) {
+    if (pairing) *pairing = "by name stem";
+    return pairs;  // the unmatched cameras without a mask
+  }
   std::string message = source + ": --masks: " + std::to_string(masks.size()) + " masks for " +
                         std::to_string(n) + " cameras, and ";
+  if (masks.size() == n) {
+    message += "in order " + CameraText(contradiction, cameras.cameras[contradiction]) +
+               " would take " + fs::path(masks[contradiction]).filename().string() +
+               " though " + fs::path(masks[named[contradiction]]).filename().string() +
+               " has its name; ";
+  }
   if (unmatched.empty()) {
     message += "several cameras' names match the same masks";
+  } else if (unmatched.size() == n) {
+    message += "no camera's image or name has the stem of a mask";
   } else {
     message += std::to_string(unmatched.size()) + " of the cameras match no mask by name (";
     for (size_t k = 0; k < unmatched.size() && k < 8; ++k) {

@@ -60,9 +60,12 @@ std::vector<std::string> ListMasks(const std::string& masks);
 /// once (cam03.jpg and cam03.png); else "by order" when there are as many
 /// masks as cameras (david_00.jpg and sil_00.png). Throws
 /// std::invalid_argument("<source>: ...") naming both counts and the
-/// cameras no mask matches by name otherwise.
+/// cameras no mask matches by name otherwise; but with `allow_unmatched`
+/// (skip_bad_views), when some cameras match one mask each and the others
+/// none, "by name stem" with SIZE_MAX for the cameras without a mask.
 std::vector<size_t> PairMasks(const CameraSet& cameras, const std::vector<std::string>& masks,
-                              const std::string& source, std::string* pairing);
+                              const std::string& source, std::string* pairing,
+                              bool allow_unmatched = false);
 
 /// Reads a silhouette set: `dir_or_camera_file` is a folder (its camera
 /// file found by FindCameraFile) or a camera file (any format ReadCameraSet
