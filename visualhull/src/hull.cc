@@ -1873,12 +1873,17 @@ struct FineTest {
   int64_t in_front = 0, in_image = 0, in_foreground = 0;
 };
 
-// Carves the views `others` over `box` (at most 48 cells along its longest
+// Cells along the longest side of the others' box in the fine test: 32
+// (5.6 cm for a standing adult) finds the torso and the thighs, and costs
+// about a millisecond per view.
+constexpr double kFineCells = 32.0;
+
+// Carves the views `others` over `box` (kFineCells cells along its longest
 // side) and counts the cells as view `v` sees them.
 FineTest CarveOthers(const std::vector<View>& views, const std::vector<int>& others, int v,
                      const Eigen::AlignedBox3d& box, const HullOptions& options) {
   FineTest result;
-  const double cell = box.sizes().maxCoeff() / 48.0;
+  const double cell = box.sizes().maxCoeff() / kFineCells;
   if (!(cell > 0)) return result;
   int n[3];
   Eigen::Vector3d origin;
@@ -1930,12 +1935,16 @@ std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
   std::vector<ViewConeCheck> checks(n);
   std::vector<View> views(n);
   std::vector<int> usable;
-  for (int i = 0; i < n; ++i) {
-    std::string problem = PrepareView(cameras, masks, i, &views[i]);
-    if (problem.empty()) {
-      BuildTable(&views[i]);
-      if (views[i].x1 < 0) problem = kEmptySilhouette;
+  std::vector<std::string> problems(n);
+  for (int i = 0; i < n; ++i) problems[i] = PrepareView(cameras, masks, i, &views[i]);
+  ParallelFor(n, ResolveThreads(options.num_threads), 1, [&](int64_t begin, int64_t end, int) {
+    for (int64_t i = begin; i < end; ++i) {
+      if (problems[i].empty()) BuildTable(&views[i]);
     }
+  });
+  for (int i = 0; i < n; ++i) {
+    std::string problem = problems[i];
+    if (problem.empty() && views[i].x1 < 0) problem = kEmptySilhouette;
     checks[i].label = views[i].label;
     if (!problem.empty()) {
       checks[i].usable = false;

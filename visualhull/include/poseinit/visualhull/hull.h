@@ -319,7 +319,7 @@ struct ViewConeCheck {
   /// others_box is empty and the fractions below are not computed.
   bool others_bounded = false;
   /// The others' common volume: a carve of their silhouettes on a grid of
-  /// at most 48 cells along the longest side of others_box (cells whose
+  /// 32 cells along the longest side of others_box (cells whose
   /// centre projects into every other silhouette; when there are none, the
   /// cells whose cube reaches into every one). Number of its cells (0: not
   /// computed), and the fractions of them whose centres lie in front of this
@@ -365,8 +365,8 @@ struct ViewConeCheck {
 /// The problem phrases say how the view fails: its cone misses because the
 /// others' volume lies behind the camera ("an inverted extrinsic?"),
 /// projects outside its image, or projects beside its silhouette ("a
-/// flipped image axis or the wrong image?"). Milliseconds for 16 views of
-/// 640 x 480. Throws std::invalid_argument when the options fail Check(),
+/// flipped image axis or the wrong image?"). About 30 ms on one core for
+/// 16 views of 640 x 480 (views in parallel, options.num_threads). Throws std::invalid_argument when the options fail Check(),
 /// there are no cameras, or the number of masks differs from the number of
 /// cameras.
 std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
