@@ -76,9 +76,10 @@ int RunCamerasCheck(int argc, char** argv) {
       "A view whose line says MISSES has a camera or an image that disagrees with the "
       "others: its picture shows where the others' volume (the box) lies in its image "
       "and where its silhouette is. The box above or below the silhouette: a flipped "
-      "image axis; beside it, mirrored: a flipped x axis or a mirrored image; no box and "
-      "the other cameras listed as 'outside view': an inverted extrinsic (the camera "
-      "looks away). A missing, unreadable or empty mask is reported on its view's line "
+      "image axis; beside it, mirrored: a flipped x axis or a mirrored image; no box, "
+      "its line saying the others' volume is behind it: an inverted extrinsic (the camera "
+      "looks away). A view that meets the others' with less of their volume in its "
+      "silhouette than the other views is flagged 'low' (exit 0). A missing, unreadable or empty mask is reported on its view's line "
       "(NOT CHECKED) and the other views are checked without it (--skip-bad-views is "
       "implied). Middlebury's dino: --threshold 48 --outside occupied.");
   POSEINIT_PARSE(app, argc, argv);
