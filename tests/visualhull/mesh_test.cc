@@ -317,8 +317,26 @@ TEST(MeshIo, UnknownExtensionThrows) {
   WriteFile(path, "v 0 0 0\n");
   EXPECT_NE(ErrorOf([&] { ReadMesh(path); }).find("unknown mesh format"),
             std::string::npos);
+  // The list of formats names glTF's two extensions.
+  EXPECT_NE(ErrorOf([&] { ReadMesh(path); }).find(".gltf, .glb"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { WriteMesh(path, MakeIcosphere(0)); }).find(path),
             std::string::npos);
+  // glTF is read, not written.
+  const std::string glb = (TempDir() / "out.glb").string();
+  EXPECT_NE(ErrorOf([&] { WriteMesh(glb, MakeIcosphere(0)); }).find("unknown mesh format"),
+            std::string::npos);
+}
+
+TEST(MeshIo, GltfByteLimitIsChecked) {
+  MeshReadOptions options;
+  EXPECT_TRUE(options.Check());
+  options.max_file_bytes = 0;
+  std::string why;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("max_file_bytes"), std::string::npos) << why;
+  const std::string path = (TempDir() / "limit.gltf").string();
+  WriteFile(path, "{\"asset\": {\"version\": \"2.0\"}}");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(path, options); }).find("mesh read options"), std::string::npos);
 }
 
 TEST(MeshIo, UnwritablePathThrows) {

@@ -118,21 +118,25 @@ int JsonDepth(const char* text, size_t size) {
 
 constexpr int kMaxJsonDepth = 64;
 
-int HexDigit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
+// A URI decoded exactly as TinyGLTF 2.7 decodes a buffer's URI before it
+// looks for the file (its dlib::urldecode: '+' is a space, '%' and the two
+// characters after it one byte, a character that is not a hex digit
+// counting 0), so that the files allowed below are the ones it asks for.
+unsigned char FromHex(unsigned char c) {
+  if (c >= '0' && c <= '9') return static_cast<unsigned char>(c - '0');
+  if (c >= 'a' && c <= 'f') return static_cast<unsigned char>(c - 'a' + 10);
+  if (c >= 'A' && c <= 'F') return static_cast<unsigned char>(c - 'A' + 10);
+  return 0;
 }
 
-// A URI's %XX escapes decoded, as TinyGLTF decodes a buffer's URI before it
-// looks for the file.
 std::string UrlDecode(const std::string& uri) {
   std::string out;
   for (size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] == '%' && i + 2 < uri.size() && HexDigit(uri[i + 1]) >= 0 &&
-        HexDigit(uri[i + 2]) >= 0) {
-      out += static_cast<char>(HexDigit(uri[i + 1]) * 16 + HexDigit(uri[i + 2]));
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && uri.size() > i + 2) {
+      out += static_cast<char>(FromHex(static_cast<unsigned char>(uri[i + 1])) << 4 |
+                               FromHex(static_cast<unsigned char>(uri[i + 2])));
       i += 2;
     } else {
       out += uri[i];
