@@ -1848,7 +1848,8 @@ std::string ConeMissReason(const View& view, const std::vector<Polygon>& others,
   if (rect) text += " to " + RectText(*rect);
   text += " in its image, its silhouette lies at " +
           RectText(Eigen::Vector4d(view.x0, view.y0, view.x1, view.y1)) +
-          ": a flipped image axis, a mirrored or wrong image, or a wrong rotation?)";
+          ": a flipped image axis, a mirrored, shifted or wrong image, or a wrong rotation or "
+          "principal point?)";
   return text;
 }
 
