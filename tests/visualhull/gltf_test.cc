@@ -461,6 +461,27 @@ TEST(Gltf, LimitsApply) {
   const std::string error = ErrorOf([&] { ReadMesh(path, options); });
   EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error;
   EXPECT_NE(error.find("max_file_bytes"), std::string::npos) << error;
+  // Primitives placed by the nodes are bounded even when empty: 10 empty
+  // ones and the box, placed twice, are 22 > 20.
+  {
+    Gltf many;
+    const int box_positions = many.Positions(BoxCorners());
+    const int box_indices = many.Indices(BoxTriangles(), kU16);
+    const int empty = many.Accessor(0, kFloat, 0, "VEC3");
+    json primitives = json::array();
+    for (int i = 0; i < 10; ++i) primitives.push_back({{"attributes", {{"POSITION", empty}}}});
+    primitives.push_back({{"attributes", {{"POSITION", box_positions}}}, {"indices", box_indices}});
+    many.doc["meshes"] = json::array({{{"primitives", primitives}}});
+    many.Node({{"mesh", 0}});
+    many.Node({{"mesh", 0}, {"translation", {5, 0, 0}}});
+    many.Scene({0, 1});
+    const std::string instanced = many.WriteGlb("instanced.glb");
+    EXPECT_EQ(ReadMesh(instanced).NumFaces(), 24);
+    MeshReadOptions few;
+    few.max_faces = 20;
+    const std::string message = ErrorOf([&] { ReadMesh(instanced, few); });
+    EXPECT_NE(message.find("primitives placed"), std::string::npos) << message;
+  }
   // External buffers count against the same budget.
   const std::string external = g.WriteExternal("limits.gltf", "limits.bin", "limits.bin");
   options.max_file_bytes = static_cast<int64_t>(fs::file_size(external)) + 10;

@@ -706,9 +706,21 @@ class GltfReader {
     const Eigen::Vector3d offset = world.topRightCorner<3, 1>();
     // A transform that mirrors reverses the winding (glTF 2.0, 3.7.2.1).
     const bool mirrored = skin < 0 && linear.determinant() < 0;
-    std::vector<Eigen::Matrix4d> joints;
-    if (skin >= 0) joints = JointMatrices(skin, "mesh " + std::to_string(m));
+    // A skin's joint matrices once per skin, however many meshes use it.
+    static const std::vector<Eigen::Matrix4d> kNoJoints;
+    if (skin >= 0 && joint_cache_.count(skin) == 0) {
+      joint_cache_.emplace(skin, JointMatrices(skin, "mesh " + std::to_string(m)));
+    }
+    const std::vector<Eigen::Matrix4d>& joints = skin >= 0 ? joint_cache_.at(skin) : kNoJoints;
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      // Each placed primitive is work even when empty: at most max_faces of
+      // them (one with a triangle adds a face), so that a few nodes that
+      // instance a mesh of many primitives stay bounded.
+      if (++num_placed_primitives_ > options_.max_faces) {
+        Fail(path_, "more than " + std::to_string(options_.max_faces) +
+                        " primitives placed by the scene's nodes (--max-mesh-faces raises the "
+                        "limit)");
+      }
       const tinygltf::Primitive& primitive = mesh.primitives[p];
       const std::string where = PrimitiveName(m, p);
       const int mode = primitive.mode;
@@ -772,6 +784,7 @@ class GltfReader {
                   {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
                   CornerLimit(), "--max-mesh-faces");
+        CountCorners(indices.count, where);
         corners.resize(indices.count);
         for (size_t i = 0; i < indices.count; ++i) {
           const unsigned char* at = indices.data + i * indices.stride;
@@ -792,6 +805,7 @@ class GltfReader {
           Fail(path_, where + ": more than " + std::to_string(options_.max_faces) +
                           " triangles (--max-mesh-faces raises the limit)");
         }
+        CountCorners(positions.count, where);
         corners.resize(positions.count);
         for (size_t i = 0; i < positions.count; ++i) corners[i] = static_cast<uint32_t>(i);
       }
@@ -871,6 +885,17 @@ class GltfReader {
     return mesh;
   }
 
+  // Adds `count` corners to those read so far: at most CornerLimit() in
+  // all (degenerate triangles of strips are dropped, not counted as faces,
+  // so the faces alone would not bound the work).
+  void CountCorners(size_t count, const std::string& where) {
+    if (count > CornerLimit() - num_corners_) {
+      Fail(path_, where + ": more than " + std::to_string(CornerLimit()) +
+                      " triangle corners in all (--max-mesh-faces raises the limit)");
+    }
+    num_corners_ += count;
+  }
+
   // The most corners max_faces triangles can have (a strip's).
   size_t CornerLimit() const {
     const uint64_t faces = static_cast<uint64_t>(options_.max_faces);
@@ -886,6 +911,9 @@ class GltfReader {
   std::vector<std::array<float, 3>> points_;
   std::vector<std::array<int64_t, 3>> triangles_;
   int num_skipped_primitives_ = 0;
+  int64_t num_placed_primitives_ = 0;
+  size_t num_corners_ = 0;
+  std::map<int, std::vector<Eigen::Matrix4d>> joint_cache_;
 };
 
 // Checks the GLB container (12-byte header, the JSON chunk, an optional BIN
