@@ -355,10 +355,9 @@ struct ViewConeCheck {
 ///    set in index order; a tie is named in the problem);
 /// 3. each view is tested against the intersection of the other agreeing
 ///    views' cones (the cone test), then against a coarse carve of their
-///    silhouettes (the fine test: none of its cells reaches the view's
-///    silhouettes (the fine test: a carve that finds cells whose centres
-///    project into every other silhouette, none of which reaches the view's
-///    silhouette); of the views failing the fine test, the one tested
+///    silhouettes (the fine test fails when the carve finds cells whose
+///    centres project into every other silhouette and none of them reaches
+///    the view's silhouette); of the views failing the fine test, the one tested
 ///    against the largest volume is moved out of the agreeing views and the
 ///    others tested again (at most 3 rounds; views that fail only the fine
 ///    test once 3 are out are reported as failing).
@@ -366,9 +365,9 @@ struct ViewConeCheck {
 /// others' volume lies behind the camera ("an inverted extrinsic?"),
 /// projects outside its image, or projects beside its silhouette ("a
 /// flipped image axis or the wrong image?"). About 30 ms on one core for
-/// 16 views of 640 x 480 (views in parallel, options.num_threads). Throws std::invalid_argument when the options fail Check(),
-/// there are no cameras, or the number of masks differs from the number of
-/// cameras.
+/// 16 views of 640 x 480 (views in parallel, options.num_threads). Throws
+/// std::invalid_argument when the options fail Check(), there are no
+/// cameras, or the number of masks differs from the number of cameras.
 std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
                                           const std::vector<Mask>& masks,
                                           const HullOptions& options);
