@@ -421,7 +421,7 @@ std::vector<ColmapImage> ReadColmapImagesBin(const std::string& path) {
     for (double& t : image.t) t = in.Read<double>(image.where);
     image.camera_id = in.Read<int32_t>(image.where);
     image.name = in.ReadString(image.where);
-    image.where += " (" + image.name + ")";
+    image.where += " (" + Printable(image.name) + ")";
     const uint64_t points = in.Read<uint64_t>(image.where);
     if (points > in.Remaining() / 24) {
       Fail(path, image.where + ": " + std::to_string(points) +
@@ -536,7 +536,7 @@ std::vector<ColmapImage> ReadColmapImagesTxt(const std::string& path) {
     ColmapImage image;
     image.id = ColmapId(path, at, tokens[0], "image id");
     image.name = tokens[9];
-    image.where = "image id " + std::to_string(image.id) + " (" + image.name + "), " + at;
+    image.where = "image id " + std::to_string(image.id) + " (" + Printable(image.name) + "), " + at;
     static const char* const kNames[] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
     for (int k = 0; k < 4; ++k) image.q[k] = ColmapNumber(path, image.where, tokens[1 + k], kNames[k]);
     for (int k = 0; k < 3; ++k) {
@@ -779,6 +779,10 @@ Camera ReadOpenCvCamera(const cv::FileNode& node, const std::string& base_dir,
     if (!node[wk].isNone() || !node[hk].isNone()) {
       width = ReadInt(Required(node, wk), wk);
       height = ReadInt(Required(node, hk), hk);
+      if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
+        throw NodeError(std::string(wk) + ", " + hk + ": " + std::to_string(width) + "x" +
+                        std::to_string(height) + " is not 1 to 100000 pixels a side");
+      }
       sized = true;
       break;
     }
@@ -786,9 +790,9 @@ Camera ReadOpenCvCamera(const cv::FileNode& node, const std::string& base_dir,
   for (const char* key : {"image_size", "imageSize", "size"}) {
     if (sized || node[key].isNone()) continue;
     const Eigen::MatrixXd size = ReadMatrix(node[key], key, 2, 1);
-    if (size(0) != std::floor(size(0)) || size(1) != std::floor(size(1)) || size(0) > 1e5 ||
-        size(1) > 1e5 || size(0) < 0 || size(1) < 0) {
-      throw NodeError(std::string(key) + ": not two whole numbers of pixels");
+    if (size(0) != std::floor(size(0)) || size(1) != std::floor(size(1)) ||
+        !(size(0) >= 1 && size(0) <= 1e5 && size(1) >= 1 && size(1) <= 1e5)) {
+      throw NodeError(std::string(key) + ": not two whole numbers of pixels from 1 to 100000");
     }
     width = static_cast<int>(size(0));
     height = static_cast<int>(size(1));
@@ -862,6 +866,10 @@ void AddStereoCameras(const cv::FileNode& root, const std::string& path,
       if (!root["image_width"].isNone() || !root["image_height"].isNone()) {
         width = ReadInt(Required(root, "image_width"), "image_width");
         height = ReadInt(Required(root, "image_height"), "image_height");
+        if (width <= 0 || height <= 0) {
+          throw NodeError("image_width, image_height: " + std::to_string(width) + "x" +
+                          std::to_string(height) + " is not positive");
+        }
         sized = true;
       }
       if (!sized) {
@@ -940,13 +948,13 @@ void ReadOpenCvInto(const std::string& path, const cv::FileStorage& storage, int
 bool LooksLikeOpenCv(const cv::FileStorage& storage) {
   const cv::FileNode root = storage.root();
   if (HasCameraMatrix(root)) return true;
-  if (!root.isMap()) return false;
+  if (!root.isMap() || !root["schema_version"].isNone()) return false;
   const cv::FileNode cameras = root["cameras"];
-  if (cameras.isSeq() && cameras.size() > 0 && HasCameraMatrix(cameras[0]) &&
-      cameras[0]["width"].isNone() && cameras[0]["R"].isNone()) {
-    return true;
+  if (cameras.isSeq()) {
+    // poseinit's own cameras (K, R and a lowercase t) without schema_version
+    // are poseinit's, told so.
+    return cameras.size() > 0 && HasCameraMatrix(cameras[0]) && cameras[0]["t"].isNone();
   }
-  if (cameras.isSeq() && cameras.size() > 0) return HasCameraMatrix(cameras[0]) && root["schema_version"].isNone();
   for (cv::FileNodeIterator it = root.begin(); it != root.end(); ++it) {
     if (HasCameraMatrix(*it)) return true;
   }
@@ -1105,7 +1113,7 @@ CameraSet ReadToml(const std::string& path, const CameraReadOptions& options) {
                        ": name: not a string");
       }
     }
-    const std::string where = CameraLabel(i, name) + " [" + tables[i].first + "]";
+    const std::string where = CameraLabel(i, name) + " [" + Printable(tables[i].first) + "]";
     const std::string at = where + ", line " + std::to_string(table.source().begin.line);
     if (const toml::node* f = table.get("fisheye")) {
       const auto* b = f->as_boolean();

@@ -17,7 +17,10 @@ namespace camera_internal {
 /// More cameras than this in one file are refused (before allocating).
 constexpr size_t kMaxCameras = 10000;
 
-/// "camera #3 (cam03)" or "camera #3".
+/// `text` for a one-line message: control characters as '?', at most 80
+/// characters (then "...").
+std::string Printable(const std::string& text);
+/// "camera #3 (cam03)" or "camera #3" (the name Printable).
 std::string CameraLabel(size_t index, const std::string& name);
 /// Throws std::invalid_argument("<path>: <problem>").
 [[noreturn]] void Fail(const std::string& path, const std::string& problem);

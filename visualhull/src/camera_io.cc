@@ -39,14 +39,26 @@ constexpr double kMaxSkewPixels = 0.01;
 // Messages.
 
 // "camera #3 (cam03)" or "camera #3".
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (const char c : text.substr(0, 80)) {
+    out += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
+  }
+  return text.size() > 80 ? out + "..." : out;
+}
+
 std::string CameraLabel(size_t index, const std::string& name) {
   std::string label = "camera #" + std::to_string(index);
-  if (!name.empty()) label += " (" + name + ")";
+  if (!name.empty()) label += " (" + Printable(name) + ")";
   return label;
 }
 
 [[noreturn]] void Fail(const std::string& path, const std::string& problem) {
-  throw std::invalid_argument(path + ": " + problem);
+  // One line, whatever a file's names or a parser's message hold.
+  std::string line = problem;
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  std::replace(line.begin(), line.end(), '\r', ' ');
+  throw std::invalid_argument(path + ": " + line);
 }
 
 std::string Lower(std::string s) {
