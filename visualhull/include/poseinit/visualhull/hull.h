@@ -277,7 +277,8 @@ struct HullResult {
 /// a volume (one view, or views all nearly parallel: give a bbox); the grid
 /// would exceed 2^31 voxels; and "hull is empty" when the silhouettes share
 /// no volume (naming the first view whose cone misses the others') or no
-/// voxel centre passes every view.
+/// voxel centre passes every view, each such message ending "; see poseinit
+/// cameras check VIEWS" (CheckViewCones tells which view is wrong).
 HullResult CarveVisualHull(const CameraSet& cameras, const std::vector<Mask>& masks,
                            const HullOptions& options = HullOptions());
 
