@@ -849,6 +849,14 @@ TEST(CameraFormats, MalformedColmap) {
              std::memcpy(d->data() + at, &lie, 8);
            },
            {"image id 13 (cam3.png)", "2D points declared"});
+  // A name with a newline (and a camera id that is not there): still one line.
+  bin_case("images.bin", [](std::string* d) {
+             const size_t at = d->find("cam3.png");
+             (*d)[at + 1] = '\n';
+             const int32_t camera = 77;
+             std::memcpy(d->data() + at - 4, &camera, 4);
+           },
+           {"camera #3 (c?m3.png), image id 13 (c?m3.png)", "camera id 77 is not in"});
 }
 
 TEST(CameraFormats, MalformedToml) {
