@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -182,6 +183,54 @@ TEST(SilhouetteSetMasks, NeitherStemsNorCountsMatchIsOneError) {
       PairMasks(views.cameras, ListMasks(options.masks), options.masks, &pairing);
   EXPECT_EQ(pairing, "by order");
   EXPECT_EQ(pairs, (std::vector<size_t>{0, 1, 2, 3}));
+}
+
+TEST(SilhouetteSetMasks, CamerasWithoutSizesTakeTheirMasks) {
+  // A projection-matrix list (count, then name and P row-major): no sizes.
+  const fs::path dir = Dir("sizes");
+  const SphereViews views = MakeSphereViews(4);
+  std::string list = "4\n";
+  for (const Camera& camera : views.cameras.cameras) {
+    const Eigen::Matrix<double, 3, 4> p = camera.ProjectionMatrix();
+    list += "view_" + camera.name;
+    char number[40];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        std::snprintf(number, sizeof(number), " %.17g", p(r, c));
+        list += number;
+      }
+    }
+    list += "\n";
+  }
+  const std::string cameras = (dir / "cameras.txt").string();
+  testing_meshes::WriteFile(cameras, list);
+  fs::create_directories(dir / "sil");
+  for (size_t v = 0; v < 4; ++v) {
+    WriteMask((dir / "sil" / ("mask" + std::to_string(v) + ".png")).string(), views.masks[v]);
+  }
+  SilhouetteSetReadOptions options;
+  options.masks = (dir / "sil").string();
+  const SilhouetteSet set = ReadSilhouetteSet(cameras, options);
+  EXPECT_EQ(set.pairing, "by order");
+  ASSERT_EQ(set.cameras.cameras.size(), 4u);
+  for (size_t v = 0; v < 4; ++v) {
+    const Camera& camera = set.cameras.cameras[v];
+    EXPECT_EQ(camera.width, 160);
+    EXPECT_EQ(camera.height, 120);
+    // The decomposed camera projects as the rig's.
+    const Eigen::Vector3d point(0.1, 1.0, -0.2);
+    EXPECT_LT((camera.Project(point) - views.cameras.cameras[v].Project(point)).norm(), 1e-6);
+    EXPECT_EQ(set.masks[v].pixels, views.masks[v].pixels);
+  }
+  // A mask whose size does not fit the camera (principal point far outside
+  // a 2 x 2 image) is the camera's error, naming the mask's size.
+  WriteMask((dir / "sil" / "mask2.png").string(), Mask(2, 2));
+  ExpectHas(ErrorOf([&] { ReadSilhouetteSet(cameras, options); }),
+            {cameras + ": camera #2 (view_cam02): with the size of its mask ", "(2x2)"});
+  // --image-size gives the size instead; then the mask must have it.
+  options.cameras.image_size = std::make_pair(160, 120);
+  ExpectHas(ErrorOf([&] { ReadSilhouetteSet(cameras, options); }),
+            {"camera #2 (view_cam02): image ", "mask2.png is 2x2 pixels but the camera's is 160x120"});
 }
 
 // ------------------------------------------------------------- formats
