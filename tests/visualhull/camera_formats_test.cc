@@ -469,13 +469,9 @@ TEST(CameraFormats, TomlMatchesProjectPoints) {
   // out of alphabetical order: the file's order.
   std::vector<TruthCamera> four = Ring(4);
   std::string text = Toml(four);
-  for (const std::string& from : {"[cam_0]", "[cam_1]", "[cam_2]", "[cam_3]"}) {
-    const std::string to = from == "[cam_0]"   ? "[zeta]"
-                           : from == "[cam_1]" ? "[alpha]"
-                           : from == "[cam_2]" ? "[mid]"
-                                               : "[beta]";
-    text.replace(text.find(from), from.size(), to);
-  }
+  const std::pair<std::string, std::string> renames[] = {
+      {"[cam_0]", "[zeta]"}, {"[cam_1]", "[alpha]"}, {"[cam_2]", "[mid]"}, {"[cam_3]", "[beta]"}};
+  for (const auto& [from, to] : renames) text.replace(text.find(from), from.size(), to);
   text.replace(text.find("size = [ 640, 480,]"), 19, "size = [ 640.0, 480.0]");
   WriteText(dir + "/pose2sim.toml", text);
   ExpectProjectsAsTruth(ReadCameraSet(dir + "/pose2sim.toml"), four);
