@@ -142,7 +142,7 @@ int RunBench(int argc, char** argv) {
                      "triangles of the generated figure")
       ->capture_default_str();
   render->add_option("--mesh", render_options.mesh_path,
-                     "time this mesh instead (OBJ, OFF, PLY, STL)");
+                     "time this mesh instead (OBJ, OFF, PLY, STL, glTF)");
   render->add_option("--views", render_options.num_cameras, "cameras in the ring")
       ->capture_default_str();
   render->add_option("--repeat", render_options.repeat, "timed calls")

@@ -15,7 +15,7 @@ namespace poseinit {
 struct BenchRenderOptions {
   /// Triangles of the generated subject (MakeBenchFigure); about, >= 1000.
   int target_faces = 50000;
-  /// Time this mesh instead of the generated one (OBJ, OFF, PLY, STL; +Y
+  /// Time this mesh instead of the generated one (OBJ, OFF, PLY, STL, glTF; +Y
   /// up, metres: the ring looks at the centre of its bounding box, from
   /// camera_height - 0.9 above it); empty for the generated subject.
   std::string mesh_path;

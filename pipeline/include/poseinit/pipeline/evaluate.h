@@ -318,8 +318,10 @@ struct TruthMesh {
 /// The meshes under `dir` (searched recursively, sorted by path) that have
 /// ground truth: every NAME_joints.json (a joints file of ../shared/data; the
 /// mesh is GroundTruth::mesh), every NAME.ground_truth.json (the mesh named
-/// in it, else NAME.ply/.obj/.off/.stl beside it) and every
-/// ground_truth.json (the mesh named in it, else the folder's only mesh).
+/// in it, else NAME.ply/.obj/.off/.stl beside it, else NAME.glb/.gltf) and
+/// every ground_truth.json (the mesh named in it, else the folder's only
+/// mesh of the formats before glTF, else its only glTF file: a folder with
+/// NAME.obj and NAME.glb keeps the OBJ).
 /// Throws std::invalid_argument naming `dir` when it is not a folder or has
 /// none, and naming a ground-truth file whose mesh cannot be found.
 std::vector<TruthMesh> FindGroundTruthMeshes(const std::string& dir);
