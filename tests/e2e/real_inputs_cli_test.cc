@@ -127,6 +127,35 @@ TEST_F(RealInputsCliTest, MasksInAnotherFolderUnderOtherNamesPairByOrder) {
                      "7 masks for 8 cameras", "no camera's image or name has the stem of a mask");
 }
 
+TEST_F(RealInputsCliTest, ASequenceFindsEachFramesMasksInItsOwnFolder) {
+  // frames/frame_N/{cameras.yaml, sil/camNN.png}: a relative --masks is
+  // inside each frame's folder; frame_2 misses one mask (7 masks for 8
+  // cameras, paired by stem) and leaves its camera out.
+  for (int f = 1; f <= 2; ++f) {
+    const fs::path frame = dir_ / "frames" / ("frame_" + std::to_string(f));
+    fs::create_directories(frame / "sil");
+    fs::copy_file(base_ / "views" / "cameras.yaml", frame / "cameras.yaml");
+    for (int v = 0; v < 8; ++v) {
+      if (f == 2 && v == 5) continue;
+      const std::string name = "cam0" + std::to_string(v) + ".png";
+      fs::copy_file(base_ / "views" / name, frame / "sil" / name);
+    }
+  }
+  const RunResult run = Run("label " + Quoted(dir_ / "frames") + " --frames 'frame_*' --masks sil " +
+                            "--skip-bad-views --no-overlays --out " + Quoted(dir_ / "seq"));
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("2 frames: 2 labelled, 0 failed"), std::string::npos) << run.out;
+  const nlohmann::json one = Labels("seq/frame_1");
+  const nlohmann::json two = Labels("seq/frame_2");
+  EXPECT_EQ(one["labels"], reference_["labels"]);
+  EXPECT_EQ(one["source"]["silhouettes"]["pairing"], "by name stem");
+  EXPECT_EQ(one["skipped_views"], nlohmann::json::array());
+  ASSERT_EQ(two["skipped_views"].size(), 1u);
+  EXPECT_EQ(two["skipped_views"][0]["index"], 5);
+  EXPECT_NE(two["skipped_views"][0]["reason"].get<std::string>().find("no mask of its name"),
+            std::string::npos);
+}
+
 TEST_F(RealInputsCliTest, AProjectionListWithMasksApartLabelsAsTheRig) {
   // The ETH/Oxford layout: a count, then "name p11 ... p34" per camera (no
   // image sizes, names unlike the masks'), and the masks in silhouettes/.
