@@ -458,6 +458,29 @@ TEST(CameraFormats, ColmapPixelCentreShift) {
   EXPECT_DOUBLE_EQ(p.y(), 240.0);
 }
 
+TEST(CameraFormats, ColmapLargeImagesTxtIsStreamed) {
+  // A real model's images.txt holds every 2D point: larger than the 16 MB a
+  // camera file may have; its points lines are skipped unread.
+  const std::string dir = Folder("colmap_large");
+  WriteText(dir + "/cameras.txt", "1 PINHOLE 641 481 500 500 320.5 240.5\n");
+  std::string points;
+  for (int i = 0; i < 700000; ++i) points += "123.25 456.5 " + std::to_string(i) + " ";
+  std::string images;
+  for (int i = 1; i <= 2; ++i) {
+    images += std::to_string(i) + " 1 0 0 0 0 0 " + std::to_string(i) + " 1 im" +
+              std::to_string(i) + ".png\n" + points + "\n";
+  }
+  ASSERT_GT(images.size(), 16u << 20);
+  WriteText(dir + "/images.txt", images);
+  const CameraSet set = ReadCameraSet(dir);
+  ASSERT_EQ(set.cameras.size(), 2u);
+  EXPECT_EQ(set.cameras[1].camera_from_world_translation.z(), 2.0);
+  // An image line longer than 64 KB is refused, naming the line.
+  WriteText(dir + "/images.txt", "1 1 0 0 0 0 0 1 1 " + std::string(70000, 'a') + "\n\n");
+  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir); }, dir + "/images.txt",
+                     {"line 1", "longer than 64 KB"}));
+}
+
 TEST(CameraFormats, TomlMatchesProjectPoints) {
   const std::string dir = Folder("toml");
   const std::vector<TruthCamera> truth = Ring(5);

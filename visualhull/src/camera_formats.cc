@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <toml++/toml.h>
@@ -522,16 +523,36 @@ std::map<int64_t, ColmapIntrinsics> ReadColmapCamerasTxt(const std::string& path
   return cameras;
 }
 
+// images.txt is read as a stream: its 2D points lines make it large (tens
+// of MB for a real model) and are skipped unread; an image line longer than
+// 64 KB is refused.
 std::vector<ColmapImage> ReadColmapImagesTxt(const std::string& path) {
-  const std::vector<std::pair<int, std::string>> lines = ColmapLines(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open the file");
   std::vector<ColmapImage> images;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    const std::vector<std::string> tokens = Split(lines[i].second);
-    if (tokens.empty()) continue;  // blank lines between records
-    const std::string at = "line " + std::to_string(lines[i].first);
+  std::string line;
+  int number = 0;
+  for (;;) {
+    line.clear();
+    int c = 0;
+    while ((c = in.get()) != EOF && c != '\n') {
+      line += static_cast<char>(c);
+      if (line.size() > 65536) {
+        Fail(path, "line " + std::to_string(number + 1) + ": longer than 64 KB");
+      }
+    }
+    if (c == EOF && line.empty()) break;
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::vector<std::string> tokens = Split(line);
+    if (tokens.empty() || tokens[0][0] == '#') continue;  // comments, blank lines
+    const std::string at = "line " + std::to_string(number);
     if (tokens.size() != 10) {
       Fail(path, at + ": expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME', found " +
                      std::to_string(tokens.size()) + " fields");
+    }
+    if (images.size() >= kMaxCameras) {
+      Fail(path, at + ": more than " + std::to_string(kMaxCameras) + " images");
     }
     ColmapImage image;
     image.id = ColmapId(path, at, tokens[0], "image id");
@@ -544,8 +565,11 @@ std::vector<ColmapImage> ReadColmapImagesTxt(const std::string& path) {
     }
     image.camera_id = ColmapId(path, image.where, tokens[8], "camera id");
     images.push_back(std::move(image));
-    ++i;  // the image's 2D points line, not needed
+    // The image's 2D points line, not needed.
+    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    ++number;
   }
+  if (in.bad()) Fail(path, "read error");
   return images;
 }
 
