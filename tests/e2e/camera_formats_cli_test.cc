@@ -316,6 +316,7 @@ TEST_F(CameraFormatsCliTest, EveryFormatLabelsIdentically) {
       {"toml", Quoted(dir_ / "toml")},
       {"opencv_one", Quoted(dir_ / "opencv_one")},
       {"opencv_files", Quoted(dir_ / "opencv_files" / "cam*.yml")},
+      {"opencv_folder", Quoted(dir_ / "opencv_files")},
   };
   for (const auto& input : inputs) {
     SCOPED_TRACE(input.name);

@@ -759,6 +759,13 @@ TEST(CameraFormats, FindCameraFileFindsEachFormat) {
   WriteText(root + "/two/b.toml", Toml(truth));
   EXPECT_TRUE(Throws([&] { FindCameraFile(root + "/two"); }, root + "/two",
                      {"a.toml", "b.toml", "several"}));
+  // One OpenCV calibration file per camera: the folder itself.
+  for (const TruthCamera& c : truth) {
+    cv::FileStorage fs(folder("opencv") + "/" + c.name + ".yml", cv::FileStorage::WRITE);
+    WriteOpenCvCamera(fs, c, /*rvec=*/true);
+  }
+  EXPECT_EQ(FindCameraFile(root + "/opencv"), root + "/opencv");
+  ExpectProjectsAsTruth(ReadCameraSet(FindCameraFile(root + "/opencv")), truth);
   folder("none");
   EXPECT_TRUE(Throws([&] { FindCameraFile(root + "/none"); }, root + "/none",
                      {"no camera file", "COLMAP", "--camera-format", "poseinit cameras convert"}));

@@ -1131,6 +1131,23 @@ std::string FindCameraFile(const std::string& dir) {
   std::vector<std::string> colmap;
   const std::string model = FindColmapModel(dir);
   if (!model.empty()) colmap.push_back(model);
+  std::sort(yaml.begin(), yaml.end());
+  if (yaml.size() > 1 && yaml.size() <= 1000 && xml.empty()) {
+    // One OpenCV calibration file per camera: the folder is the camera set.
+    bool all_opencv = true;
+    for (const std::string& file : yaml) {
+      try {
+        cv::FileStorage storage;
+        int line_shift = 0;
+        OpenStorage(file, &storage, &line_shift);
+        all_opencv = LooksLikeOpenCv(storage);
+      } catch (const std::exception&) {
+        all_opencv = false;
+      }
+      if (!all_opencv) break;
+    }
+    if (all_opencv) return dir;
+  }
   for (std::vector<std::string>* candidates : {&yaml, &par, &colmap, &toml, &xml, &lists}) {
     std::sort(candidates->begin(), candidates->end());
     if (candidates->size() == 1) return candidates->front();

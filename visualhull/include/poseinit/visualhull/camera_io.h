@@ -133,7 +133,8 @@ CameraSet ReadCameraSet(const std::string& path, const CameraReadOptions& option
 CameraSet ReadCameraSet(const std::string& path);
 
 /// The camera file of a silhouette-set folder, the first kind found of:
-/// `cameras.yaml`; the only `*.yaml` / `*.yml`; the only `*_par.txt`
+/// `cameras.yaml`; the only `*.yaml` / `*.yml` (several, all OpenCV
+/// calibration files and no `*.xml`: the folder itself, one camera a file); the only `*_par.txt`
 /// (Middlebury); a COLMAP model in dir, dir/sparse/0 or dir/sparse (its
 /// cameras.txt or cameras.bin); the only `*.toml`; the only `*.xml`; the
 /// only projection-matrix list `*.txt`. Throws std::invalid_argument
