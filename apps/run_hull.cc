@@ -98,7 +98,8 @@ int RunHull(int argc, char** argv) {
   }
 
   SilhouetteSet set = ReadSilhouetteSet(views_path, read_options);
-  if (read_options.skip_bad_views) LeaveOutViewsOutsideTheOthersCones(&set, options, true);
+  // Always checked (milliseconds): see LabelSilhouetteFolder.
+  LeaveOutViewsOutsideTheOthersCones(&set, options, read_options.skip_bad_views);
   std::cerr << SkippedViewWarnings(set.camera_file, set.skipped);
   const HullResult hull = CarveVisualHull(set.cameras, set.masks, options);
   WriteMesh(out_path, hull.mesh);

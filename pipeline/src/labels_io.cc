@@ -594,7 +594,9 @@ LabelResult LabelSilhouetteFolder(const std::string& path, const std::string& ou
                                   const std::function<void(const SilhouetteSet&)>& on_read) {
   const auto start = std::chrono::steady_clock::now();
   SilhouetteSet set = ReadSilhouetteSet(path, read);
-  if (read.skip_bad_views) LeaveOutViewsOutsideTheOthersCones(&set, options.hull, true);
+  // Always checked (milliseconds): a view whose cone misses the others'
+  // would carve a wrong hull; named here, left out with --skip-bad-views.
+  LeaveOutViewsOutsideTheOthersCones(&set, options.hull, read.skip_bad_views);
   if (on_read) on_read(set);
   const double read_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)

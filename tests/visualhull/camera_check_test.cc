@@ -214,6 +214,31 @@ TEST(CameraCheck, ACameraLookingAwayFailsAloneAndSaysHow) {
   EXPECT_FALSE(checks[5].others_in_view.has_value());
 }
 
+TEST(CameraCheck, AViewSeeingMostOfTheOthersVolumeOutsideItsImageFails) {
+  // Camera 3's focal length read twice too long (a wrong intrinsic), its
+  // mask all foreground (a mask that says nothing): its cone is its whole
+  // frustum and meets the others', and the others' ball reaches its
+  // silhouette, but most of the ball projects outside its image. With
+  // --outside empty the subject is inside every image: it fails; with
+  // --outside occupied (subjects leaving images) it passes.
+  CameraSet cameras = Ring(8);
+  std::vector<Mask> masks = BallMasks(cameras);
+  Camera& camera = cameras.cameras[3];
+  camera.fx *= 2;
+  camera.fy *= 2;
+  std::fill(masks[3].pixels.begin(), masks[3].pixels.end(), 255);
+  const std::vector<ViewConeCheck> checks = CheckViewCones(cameras, masks, HullOptions());
+  ASSERT_EQ(Failing(checks), std::vector<int>({3})) << checks[3].problem;
+  EXPECT_LT(checks[3].in_image, 0.5);
+  EXPECT_GT(checks[3].in_foreground, 0.0);
+  EXPECT_NE(checks[3].problem.find("projects inside its image"), std::string::npos)
+      << checks[3].problem;
+  EXPECT_NE(checks[3].problem.find("--outside empty"), std::string::npos) << checks[3].problem;
+  HullOptions occupied;
+  occupied.outside = OutsidePolicy::kOccupied;
+  EXPECT_TRUE(Failing(CheckViewCones(cameras, masks, occupied)).empty());
+}
+
 TEST(CameraCheck, AnInvertedExtrinsicFailsAlone) {
   // Camera 2's file gave world_from_camera (R^T, the centre) where
   // camera_from_world was due.

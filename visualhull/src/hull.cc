@@ -1926,6 +1926,10 @@ FineTest CarveOthers(const std::vector<View>& views, const std::vector<int>& oth
 
 }  // namespace
 
+// CheckViewCones: with OutsidePolicy::kEmpty, a view into whose image less
+// than this fraction of the other views' common volume projects fails.
+constexpr double kMinInImage = 0.5;
+
 std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
                                           const std::vector<Mask>& masks,
                                           const HullOptions& options) {
@@ -2091,6 +2095,20 @@ std::vector<ViewConeCheck> CheckViewCones(const CameraSet& cameras,
           text << ") lies in front of this camera: an inverted extrinsic or a camera looking "
                   "away?";
         }
+        fine_problem[v] = text.str();
+        fine_failures.push_back(v);
+      } else if (!is_bad && !fine.conservative && options.outside == OutsidePolicy::kEmpty &&
+                 check.in_image < kMinInImage) {
+        // With --outside empty the subject is inside every image: a view
+        // that sees less than half of what the others agree on would carve
+        // the rest away (a wrong intrinsic, extrinsic or image size).
+        std::ostringstream text;
+        // Rounded down, as `poseinit cameras check` prints the fractions.
+        text << "only " << std::floor(100.0 * check.in_image + 1e-9)
+             << "% of the other views' common volume projects inside its image (and "
+             << std::floor(100.0 * check.in_foreground + 1e-9)
+             << "% into its silhouette); with --outside empty the subject must be inside "
+                "every image: a wrong camera (intrinsics, extrinsic, image size)?";
         fine_problem[v] = text.str();
         fine_failures.push_back(v);
       }

@@ -358,7 +358,10 @@ struct ViewConeCheck {
 ///    views' cones (the cone test), then against a coarse carve of their
 ///    silhouettes (the fine test fails when the carve finds cells whose
 ///    centres project into every other silhouette and none of them reaches
-///    the view's silhouette); of the views failing the fine test, the one tested
+///    the view's silhouette, or, with OutsidePolicy::kEmpty, when less than
+///    half of those cells project inside the view's image: a subject inside
+///    every image cannot lie mostly outside one); of the views failing the
+///    fine test, the one tested
 ///    against the largest volume is moved out of the agreeing views and the
 ///    others tested again (at most 3 rounds; views that fail only the fine
 ///    test once 3 are out are reported as failing).
