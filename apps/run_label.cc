@@ -566,7 +566,7 @@ int RunLabelMesh(int argc, char** argv) {
   bool via_silhouettes = false;
   int views = 8;
   CommonOptions common;
-  app.add_option("MESH", mesh_path, "the mesh (.ply, .obj, .off or .stl)")->required();
+  app.add_option("MESH", mesh_path, "the mesh (.ply, .obj, .off, .stl, .gltf or .glb)")->required();
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_flag("--repair", common.label.mesh_prep.repair,
                "rebuild a closed mesh (voxels) when the mesh is open, non-manifold or in "
