@@ -25,7 +25,16 @@ target_link_libraries(fuzz_ground_truth PRIVATE nlohmann_json::nlohmann_json)
 poseinit_fuzz_target(camera_yaml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.yaml")
 poseinit_fuzz_target(camera_xml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.xml")
 poseinit_fuzz_target(camera_middlebury fuzz_file.cc 1 POSEINIT_FUZZ_FILE="fuzz_par.txt")
-poseinit_fuzz_target(camera_matrices fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.txt")
+# Not cameras.txt: that name is COLMAP's.
+poseinit_fuzz_target(camera_matrices fuzz_file.cc 1 POSEINIT_FUZZ_FILE="rig.txt")
+poseinit_fuzz_target(camera_projections fuzz_file.cc 1 POSEINIT_FUZZ_FILE="projections.txt")
+poseinit_fuzz_target(camera_toml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="calibration.toml")
+poseinit_fuzz_target(camera_opencv fuzz_file.cc 1 POSEINIT_FUZZ_FILE="calibration.yml")
+# A COLMAP model is a folder of two files: the input is cut in two (fuzz_file.cc).
+poseinit_fuzz_target(camera_colmap_text fuzz_file.cc 1 POSEINIT_FUZZ_FILE="model/cameras.txt"
+                     POSEINIT_FUZZ_SECOND_FILE="model/images.txt" POSEINIT_FUZZ_PATH="model")
+poseinit_fuzz_target(camera_colmap_bin fuzz_file.cc 1 POSEINIT_FUZZ_FILE="model/cameras.bin"
+                     POSEINIT_FUZZ_SECOND_FILE="model/images.bin" POSEINIT_FUZZ_PATH="model")
 foreach(format obj off ply stl gltf glb)
   poseinit_fuzz_target(mesh_${format} fuzz_file.cc 2 POSEINIT_FUZZ_FILE="mesh.${format}")
 endforeach()
