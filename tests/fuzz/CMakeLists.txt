@@ -27,9 +27,13 @@ poseinit_fuzz_target(camera_xml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="cameras.xml")
 poseinit_fuzz_target(camera_middlebury fuzz_file.cc 1 POSEINIT_FUZZ_FILE="fuzz_par.txt")
 # Not cameras.txt: that name is COLMAP's.
 poseinit_fuzz_target(camera_matrices fuzz_file.cc 1 POSEINIT_FUZZ_FILE="rig.txt")
-poseinit_fuzz_target(camera_projections fuzz_file.cc 1 POSEINIT_FUZZ_FILE="projections.txt")
+# Formats whose sizes may be missing are read as label and hull read them
+# (a size left unknown, for the masks to give).
+poseinit_fuzz_target(camera_projections fuzz_file.cc 1 POSEINIT_FUZZ_FILE="projections.txt"
+                     POSEINIT_FUZZ_UNKNOWN_SIZE)
 poseinit_fuzz_target(camera_toml fuzz_file.cc 1 POSEINIT_FUZZ_FILE="calibration.toml")
-poseinit_fuzz_target(camera_opencv fuzz_file.cc 1 POSEINIT_FUZZ_FILE="calibration.yml")
+poseinit_fuzz_target(camera_opencv fuzz_file.cc 1 POSEINIT_FUZZ_FILE="calibration.yml"
+                     POSEINIT_FUZZ_UNKNOWN_SIZE)
 # A COLMAP model is a folder of two files: the input is cut in two (fuzz_file.cc).
 poseinit_fuzz_target(camera_colmap_text fuzz_file.cc 1 POSEINIT_FUZZ_FILE="model/cameras.txt"
                      POSEINIT_FUZZ_SECOND_FILE="model/images.txt" POSEINIT_FUZZ_PATH="model")

@@ -6,7 +6,8 @@
 // given POSEINIT_FUZZ_SECOND_FILE too: the input is cut at the first
 // kSeparator, the bytes before it are POSEINIT_FUZZ_FILE, those after it
 // POSEINIT_FUZZ_SECOND_FILE (empty without a separator), and the folder
-// POSEINIT_FUZZ_PATH is read.
+// POSEINIT_FUZZ_PATH is read. With POSEINIT_FUZZ_UNKNOWN_SIZE, cameras are
+// read with CameraReadOptions::allow_unknown_size.
 // A std::exception is a bad input's expected outcome; a crash, a sanitizer
 // report, a timeout or a leak is a finding.
 #include <algorithm>
@@ -65,7 +66,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = poseinit_fuzz::WriteFile(POSEINIT_FUZZ_FILE, data, size);
 #endif
   try {
-#if POSEINIT_FUZZ_READER == 1
+#if POSEINIT_FUZZ_READER == 1 && defined(POSEINIT_FUZZ_UNKNOWN_SIZE)
+    // As label and hull read cameras (ReadSilhouetteSet): a camera whose size
+    // is in neither the file nor an image beside it is left unsized.
+    poseinit::CameraReadOptions options;
+    options.allow_unknown_size = true;
+    poseinit::ReadCameraSet(path, options);
+#elif POSEINIT_FUZZ_READER == 1
     poseinit::ReadCameraSet(path);
 #else
     poseinit::ReadMesh(path);
