@@ -224,9 +224,9 @@ TEST_F(CamerasCheckCliTest, AnInvertedExtrinsicIsNamedAndLabelPointsToTheCheck) 
   // Its picture is drawn too, the volume in vermillion where it shows.
   EXPECT_FALSE(cv::imread((out / "check_03.png").string()).empty());
 
-  // label stops, naming the view and the command.
+  // label stops before carving (the same check), naming the view and the command.
   const RunResult label = Run("label " + Quoted(base / "views") + " --out " + Quoted(dir_ / "l"));
-  ExpectOneLineError(label, "view 3 (cam03", "poseinit cameras check");
+  ExpectOneLineError(label, "camera #3 (cam03)", "poseinit cameras check");
 }
 
 TEST_F(CamerasCheckCliTest, OpenGlConventionAndAMissingMaskAreReported) {
