@@ -961,6 +961,12 @@ TEST(CameraFormats, MalformedOpenCv) {
   fs::create_directories(dir + "/empty");
   EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/empty", Format(CameraFormat::kOpenCv)); },
                      dir + "/empty", {"no OpenCV calibration files"}));
+  // An empty key in an indented map: OpenCV 4.6's parser throws
+  // std::length_error, not cv::Exception (found by the camera_opencv fuzz
+  // target); the file is still named, in one line.
+  WriteText(dir + "/empty_key.yml", "cam00:\n   a: 1\n   : 2\n");
+  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/empty_key.yml"); }, dir + "/empty_key.yml",
+                     {"malformed camera file", "OpenCV's parser failed"}));
 }
 
 // ---------------------------------------------------------------------------

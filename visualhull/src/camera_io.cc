@@ -876,6 +876,12 @@ void OpenStorage(const std::string& path, cv::FileStorage* storage, int* line_sh
     storage->open(parsed, flags);
   } catch (const cv::Exception& e) {
     Fail(path, ParseProblem(e, *line_shift));
+  } catch (const std::exception& e) {
+    // OpenCV 4.6's YAML parser throws std::length_error on an empty key in
+    // an indented map ("cam00:\n   : 2"; found by the camera_opencv fuzz
+    // target).
+    Fail(path, std::string("malformed camera file: OpenCV's parser failed (") + e.what() +
+                   "; an empty key?)");
   }
   if (!storage->isOpened()) Fail(path, "cannot parse the camera file");
 }
