@@ -145,7 +145,11 @@ void AddMaskAndVolumeOptions(CLI::App* app, SilhouetteSetReadOptions* read, Hull
 std::string SetSummaryLine(const SilhouetteSet& set, const SilhouetteSetReadOptions& read) {
   std::string line = set.camera_file + ": " + std::to_string(set.masks.size()) + " views";
   if (!set.skipped.empty()) line += " (" + std::to_string(set.skipped.size()) + " left out)";
-  if (!read.masks.empty()) line += ", masks " + set.pairing + " from " + read.masks;
+  if (!read.masks.empty()) {
+    line += ", masks " + set.pairing + " from " + read.masks;
+  } else if (set.pairing != "camera images") {
+    line += ", masks " + set.pairing;
+  }
   const std::string threshold = ThresholdSummary(set);
   if (!threshold.empty()) line += ", " + threshold;
   return line + "\n";

@@ -131,7 +131,11 @@ void PrintResult(std::ostream& out, const LabelResult& result, const std::string
     const SilhouetteSetRecord& set = *result.silhouettes;
     out << "  " << set.view_indices.size() << " views";
     if (!set.skipped.empty()) out << " (" << set.skipped.size() << " left out)";
-    if (!set.options.masks.empty()) out << ", masks " << set.pairing << " from " << set.options.masks;
+    if (!set.options.masks.empty()) {
+      out << ", masks " << set.pairing << " from " << set.options.masks;
+    } else if (set.pairing != "camera images") {
+      out << ", masks " << set.pairing;
+    }
     if (!set.threshold_summary.empty()) out << ", " << set.threshold_summary;
     out << "\n";
   }

@@ -1079,12 +1079,17 @@ TEST(SilhouetteSet, MissingOrWrongImagesAreClearErrors) {
   CameraSet cameras = WriteSphereSet(dir);
   const std::string yaml = (dir / "cameras.yaml").string();
 
-  // A camera without its image.
+  // A camera without its image takes the one beside the camera file with
+  // its name's stem (cam01.png) ...
   CameraSet no_image = cameras;
   no_image.cameras[1].image.clear();
   WriteCameraSet(yaml, no_image);
+  EXPECT_EQ(ReadSilhouetteSet(dir.string()).pairing, "by name stem beside the camera file");
+  // ... and without one, it is an error.
+  no_image.cameras[1].name = "lost";
+  WriteCameraSet(yaml, no_image);
   const std::string none = ErrorOf([&] { ReadSilhouetteSet(dir.string()); });
-  EXPECT_NE(none.find("camera #1 (cam01)"), std::string::npos) << none;
+  EXPECT_NE(none.find("camera #1 (lost)"), std::string::npos) << none;
   EXPECT_NE(none.find("no image"), std::string::npos) << none;
 
   // A missing file.

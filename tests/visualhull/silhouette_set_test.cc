@@ -233,6 +233,43 @@ TEST(SilhouetteSetMasks, CamerasWithoutSizesTakeTheirMasks) {
             {"camera #2 (view_cam02): image ", "mask2.png is 2x2 pixels but the camera's is 160x120"});
 }
 
+TEST(SilhouetteSetMasks, MasksBesideAListThatNamesPhotosArePairedByStem) {
+  // A projection list naming the photos ("photo_00.jpg", not shipped), with
+  // PGM masks "photo_00.pgm" beside it: read without --masks, by stem.
+  const fs::path dir = Dir("beside");
+  const SphereViews views = MakeSphereViews(4);
+  std::string list = "4\n";
+  for (size_t v = 0; v < 4; ++v) {
+    const Eigen::Matrix<double, 3, 4> p = views.cameras.cameras[v].ProjectionMatrix();
+    list += "photo_0" + std::to_string(v) + ".jpg";
+    char number[40];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        std::snprintf(number, sizeof(number), " %.17g", p(r, c));
+        list += number;
+      }
+    }
+    list += "\n";
+    // Written in reverse order, so that only the stems pair them.
+    const size_t m = 3 - v;
+    cv::imwrite((dir / ("photo_0" + std::to_string(m) + ".pgm")).string(),
+                ToMat(views.masks[m]));
+  }
+  const std::string cameras = (dir / "list.txt").string();
+  testing_meshes::WriteFile(cameras, list);
+  const SilhouetteSet set = ReadSilhouetteSet(cameras, SilhouetteSetReadOptions());
+  EXPECT_EQ(set.pairing, "by name stem beside the camera file");
+  ASSERT_EQ(set.masks.size(), 4u);
+  for (size_t v = 0; v < 4; ++v) {
+    EXPECT_EQ(set.masks[v].pixels, views.masks[v].pixels) << v;
+    EXPECT_EQ(fs::path(set.images[v]).filename(), "photo_0" + std::to_string(v) + ".pgm");
+  }
+  // Two images of one stem beside it: not guessed, the camera's own error.
+  cv::imwrite((dir / "photo_02.png").string(), ToMat(views.masks[2]));
+  ExpectHas(ErrorOf([&] { ReadSilhouetteSet(cameras, SilhouetteSetReadOptions()); }),
+            {cameras + ": camera #2 (photo_02.jpg): no image", "--masks"});
+}
+
 // ------------------------------------------------------------- formats
 
 TEST(SilhouetteSetMasks, EveryFormatReadsToTheSameMask) {

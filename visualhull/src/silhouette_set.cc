@@ -125,6 +125,49 @@ std::vector<std::string> MaskPaths(SilhouetteSet* set, const SilhouetteSetReadOp
   std::vector<std::string> paths(n);
   if (options.masks.empty()) {
     set->pairing = "camera images";
+    // A camera without an image, or whose image is missing, takes the one
+    // image beside the camera file with its image's or its name's stem
+    // (a projection list naming photos "david_00.jpg" beside masks
+    // "david_00.pgm").
+    std::vector<std::string> beside;
+    for (size_t i = 0; i < n && beside.empty(); ++i) {
+      const Camera& camera = set->cameras.cameras[i];
+      std::error_code error;
+      if (camera.image.empty() ||
+          !fs::exists(set->cameras.ImagePath(camera), error)) {
+        const fs::path folder = fs::path(set->camera_file).parent_path();
+        try {
+          beside = ListMasks(folder.empty() ? std::string(".") : folder.string());
+        } catch (const std::invalid_argument&) {
+          break;  // no image beside it: the camera's own error below
+        }
+      }
+    }
+    bool found_beside = false;
+    for (size_t i = 0; i < n && !beside.empty(); ++i) {
+      Camera& camera = set->cameras.cameras[i];
+      std::error_code error;
+      if (!camera.image.empty() && fs::exists(set->cameras.ImagePath(camera), error)) continue;
+      std::set<std::string> keys;
+      if (!camera.image.empty()) keys.insert(fs::path(camera.image).stem().string());
+      if (!camera.name.empty()) {
+        keys.insert(camera.name);
+        keys.insert(fs::path(camera.name).stem().string());
+      }
+      std::vector<std::string> matches;
+      for (const std::string& mask : beside) {
+        if (keys.count(fs::path(mask).stem().string())) matches.push_back(mask);
+      }
+      if (matches.size() != 1) continue;
+      // Relative to the folder images are resolved against, when it can be.
+      const fs::path mask = fs::absolute(matches[0], error);
+      const fs::path base = fs::absolute(
+          set->cameras.base_dir.empty() ? fs::path(".") : fs::path(set->cameras.base_dir), error);
+      const fs::path relative = mask.lexically_normal().lexically_relative(base.lexically_normal());
+      camera.image = relative.empty() ? mask.string() : relative.string();
+      found_beside = true;
+    }
+    if (found_beside) set->pairing = "by name stem beside the camera file";
     for (size_t i = 0; i < n; ++i) {
       const Camera& camera = set->cameras.cameras[i];
       if (camera.image.empty()) {

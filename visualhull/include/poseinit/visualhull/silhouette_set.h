@@ -40,7 +40,10 @@ struct SilhouetteSet {
   /// The views left out, in camera order (empty unless skip_bad_views).
   std::vector<SkippedView> skipped;
   /// How masks were found: "camera images" (each camera's image), "by name
-  /// stem" or "by order" (SilhouetteSetReadOptions::masks).
+  /// stem" or "by order" (SilhouetteSetReadOptions::masks), or "by name stem
+  /// beside the camera file" (without masks, for cameras whose image is
+  /// missing or unnamed: the one image beside the camera file with the stem
+  /// of the camera's image or name, "david_00.jpg" -> "david_00.pgm").
   std::string pairing = "camera images";
   /// The cameras in the camera file.
   int num_cameras = 0;
@@ -117,7 +120,9 @@ constexpr int kMinViewsLeft = 3;
 
 /// ReadSilhouetteSet with every option. Cameras are read with
 /// options.cameras (allow_unknown_size set); each mask is the camera's
-/// image or, with options.masks, the one PairMasks gives it. Each image is
+/// image (when that is unnamed or missing, the one image beside the camera
+/// file with its stem, if there is exactly one) or, with options.masks, the
+/// one PairMasks gives it. Each image is
 /// checked by CheckImageFile (a regular file, its header's size within
 /// max_image_pixels and equal to the camera's) before it is decoded, and
 /// confined with confine_to_folder; a camera without a size takes its
