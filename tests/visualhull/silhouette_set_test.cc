@@ -264,6 +264,22 @@ TEST(SilhouetteSetMasks, MasksBesideAListThatNamesPhotosArePairedByStem) {
     EXPECT_EQ(set.masks[v].pixels, views.masks[v].pixels) << v;
     EXPECT_EQ(fs::path(set.images[v]).filename(), "photo_0" + std::to_string(v) + ".pgm");
   }
+  // A named image that is missing is replaced only by one of its own stem
+  // in its own folder (cam01.png -> cam01.pgm), never by another name.
+  {
+    const fs::path named = Dir("beside_named");
+    const std::string yaml = WriteSet(named, views, /*images=*/true);
+    cv::imwrite((named / "cam01.pgm").string(), ToMat(views.masks[1]));
+    fs::remove(named / "cam01.png");
+    const SilhouetteSet set = ReadSilhouetteSet(yaml, SilhouetteSetReadOptions());
+    EXPECT_EQ(set.pairing, "by name stem beside the camera file");
+    EXPECT_EQ(fs::path(set.images[1]).filename(), "cam01.pgm");
+    CameraSet renamed = views.cameras;
+    renamed.cameras[2].image = "other.png";
+    WriteCameraSet(yaml, renamed);
+    ExpectHas(ErrorOf([&] { ReadSilhouetteSet(yaml, SilhouetteSetReadOptions()); }),
+              {"camera #2 (cam02): image ", "other.png: no such file"});
+  }
   // Two images of one stem beside it: not guessed, the camera's own error.
   cv::imwrite((dir / "photo_02.png").string(), ToMat(views.masks[2]));
   ExpectHas(ErrorOf([&] { ReadSilhouetteSet(cameras, SilhouetteSetReadOptions()); }),

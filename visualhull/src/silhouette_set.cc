@@ -125,38 +125,51 @@ std::vector<std::string> MaskPaths(SilhouetteSet* set, const SilhouetteSetReadOp
   std::vector<std::string> paths(n);
   if (options.masks.empty()) {
     set->pairing = "camera images";
-    // A camera without an image, or whose image is missing, takes the one
-    // image beside the camera file with its image's or its name's stem
-    // (a projection list naming photos "david_00.jpg" beside masks
-    // "david_00.pgm").
-    std::vector<std::string> beside;
-    for (size_t i = 0; i < n && beside.empty(); ++i) {
-      const Camera& camera = set->cameras.cameras[i];
-      std::error_code error;
-      if (camera.image.empty() ||
-          !fs::exists(set->cameras.ImagePath(camera), error)) {
-        const fs::path folder = fs::path(set->camera_file).parent_path();
+    // A camera without an image takes the one image beside the camera file
+    // with its name's stem; one whose image is missing, the one image of
+    // the image's stem in the image's folder, of another extension (a
+    // projection list naming photos "david_00.jpg" beside masks
+    // "david_00.pgm"). Never another stem: that could be another frame's.
+    std::map<std::string, std::vector<std::string>> listed;  // folder -> images
+    const auto images_in = [&](const fs::path& folder) -> const std::vector<std::string>& {
+      const std::string key = folder.empty() ? std::string(".") : folder.string();
+      auto it = listed.find(key);
+      if (it == listed.end()) {
+        std::vector<std::string> images;
         try {
-          beside = ListMasks(folder.empty() ? std::string(".") : folder.string());
+          images = ListMasks(key);
         } catch (const std::invalid_argument&) {
-          break;  // no image beside it: the camera's own error below
+          // no folder or no image in it: the camera's own error below
         }
+        it = listed.emplace(key, std::move(images)).first;
       }
-    }
+      return it->second;
+    };
     bool found_beside = false;
-    for (size_t i = 0; i < n && !beside.empty(); ++i) {
+    for (size_t i = 0; i < n; ++i) {
       Camera& camera = set->cameras.cameras[i];
       std::error_code error;
-      if (!camera.image.empty() && fs::exists(set->cameras.ImagePath(camera), error)) continue;
       std::set<std::string> keys;
-      if (!camera.image.empty()) keys.insert(fs::path(camera.image).stem().string());
-      if (!camera.name.empty()) {
-        keys.insert(camera.name);
-        keys.insert(fs::path(camera.name).stem().string());
+      fs::path folder;
+      std::string named;
+      if (camera.image.empty()) {
+        if (camera.name.empty()) continue;
+        keys = {camera.name, fs::path(camera.name).stem().string()};
+        folder = set->cameras.base_dir.empty() ? fs::path(set->camera_file).parent_path()
+                                               : fs::path(set->cameras.base_dir);
+      } else {
+        const fs::path image = set->cameras.ImagePath(camera);
+        if (fs::exists(image, error)) continue;
+        keys = {image.stem().string()};
+        folder = image.parent_path();
+        named = image.filename().string();
       }
       std::vector<std::string> matches;
-      for (const std::string& mask : beside) {
-        if (keys.count(fs::path(mask).stem().string())) matches.push_back(mask);
+      for (const std::string& mask : images_in(folder)) {
+        const fs::path path(mask);
+        if (keys.count(path.stem().string()) && path.filename().string() != named) {
+          matches.push_back(mask);
+        }
       }
       if (matches.size() != 1) continue;
       // Relative to the folder images are resolved against, when it can be.
