@@ -909,6 +909,54 @@ TEST(CameraFormats, MalformedToml) {
        {"none.toml", "[metadata]\nadjusted = false\n", {"no camera"}}});
 }
 
+TEST(CameraFormats, YamlAsStandardWritersIndentIt) {
+  // PyYAML's yaml.safe_dump (and other writers) put a sequence's "- " items
+  // at their key's column, and wrap long flow lists; OpenCV alone refuses
+  // the first ("Incorrect indentation"). Written here by hand as PyYAML
+  // writes it, block lists and a wrapped flow list, keys sorted.
+  const std::string dir = Folder("pyyaml");
+  const std::string text =
+      "cameras:\n"
+      "- K:\n"
+      "  - 500.0\n  - 0.0\n  - 320.0\n  - 0.0\n  - 510.0\n  - 240.0\n  - 0.0\n  - 0.0\n"
+      "  - 1.0\n"
+      "  R: [1.0, 0.0, 0.0, 0.0, -0.9950371902099892, 0.09950371902099889, 0.0,\n"
+      "    -0.09950371902099889, -0.9950371902099892]\n"
+      "  distortion: []\n"
+      "  height: 480\n"
+      "  image: cam00.png\n"
+      "  name: cam00\n"
+      "  t:\n"
+      "  - 0.0\n  - 0.9\n  - 3.1\n"
+      "  width: 640\n"
+      "- K: [400.0, 0.0, 320.0, 0.0, 400.0, 240.0, 0.0, 0.0, 1.0]\n"
+      "  R: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]\n"
+      "  height: 480\n"
+      "  name: cam01\n"
+      "  t: [0.0, 0.0, 3.0]\n"
+      "  width: 640\n"
+      "schema_version: 1\n"
+      "up:\n"
+      "- 0.0\n- 1.0\n- 0.0\n";
+  WriteText(dir + "/cameras.yaml", text);
+  const CameraSet set = ReadCameraSet(dir + "/cameras.yaml");
+  ASSERT_EQ(set.cameras.size(), 2u);
+  EXPECT_EQ(set.cameras[0].name, "cam00");
+  EXPECT_EQ(set.cameras[0].image, "cam00.png");
+  EXPECT_DOUBLE_EQ(set.cameras[0].fy, 510.0);
+  EXPECT_DOUBLE_EQ(set.cameras[0].camera_from_world_rotation(2, 1), -0.09950371902099889);
+  EXPECT_DOUBLE_EQ(set.cameras[0].camera_from_world_translation.z(), 3.1);
+  EXPECT_DOUBLE_EQ(set.cameras[1].fx, 400.0);
+  ASSERT_TRUE(set.up.has_value());
+  EXPECT_DOUBLE_EQ(set.up->y(), 1.0);
+  // A problem further down is still named at the file's own line.
+  std::string bad = text;
+  bad.replace(bad.find("  height: 480\n  name: cam01"), 14, "  height: abc\n");
+  WriteText(dir + "/bad.yaml", bad);
+  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/bad.yaml"); }, dir + "/bad.yaml",
+                     {"camera #1 (cam01)", "height"}));
+}
+
 TEST(CameraFormats, MalformedOpenCv) {
   const std::string dir = Folder("bad_opencv");
   const TruthCamera c = Ring(5)[1];

@@ -127,6 +127,76 @@ bool IsLargeInteger(const std::string& token) {
   return errno == ERANGE || value > 2147483647LL || value < -2147483647LL;
 }
 
+// YAML's indentless block sequences, as PyYAML and other writers emit them
+// ("cameras:" and its "- " items at the same column), indented by two
+// columns for OpenCV, which refuses them ("Incorrect indentation"). Lines
+// are only moved right, never joined or added, so line numbers stay the
+// file's. A key with no value on its line whose next content line is a
+// "- " item at the key's own column opens such a sequence; it ends at the
+// first content line left of that column, or at it and not an item.
+std::string IndentSequences(const std::string& text) {
+  struct Open {
+    size_t column;  // of the key (and of its items, as written)
+  };
+  std::vector<Open> open;
+  std::vector<std::string> lines;
+  for (size_t begin = 0; begin <= text.size();) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    lines.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  const auto content = [](const std::string& line, size_t* column) {
+    const size_t at = line.find_first_not_of(" ");
+    if (at == std::string::npos || line[at] == '#' || line[at] == '%' ||
+        line.compare(at, 3, "---") == 0 || line.compare(at, 3, "...") == 0) {
+      return false;
+    }
+    *column = at;
+    return true;
+  };
+  const auto is_item = [](const std::string& line, size_t column) {
+    if (column >= line.size()) return false;
+    return line.compare(column, 2, "- ") == 0 || (line.size() == column + 1 && line[column] == '-');
+  };
+  std::string out;
+  out.reserve(text.size() + text.size() / 8);
+  for (size_t l = 0; l < lines.size(); ++l) {
+    const std::string& line = lines[l];
+    size_t column = 0;
+    if (content(line, &column)) {
+      while (!open.empty() && (column < open.back().column ||
+                               (column == open.back().column && !is_item(line, column)))) {
+        open.pop_back();
+      }
+      out += std::string(2 * open.size(), ' ');
+      // The key of this line: after any "- " items, ending in ':' with
+      // nothing but a comment after it.
+      size_t key = column;
+      while (key != std::string::npos && is_item(line, key)) {
+        key = line.find_first_not_of(" ", key + 1);
+      }
+      std::string rest = key == std::string::npos ? std::string() : line.substr(key);
+      const size_t hash = rest.find(" #");
+      if (hash != std::string::npos) rest = rest.substr(0, hash);
+      while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\r')) rest.pop_back();
+      const bool opens = !rest.empty() && rest.back() == ':' && rest[0] != '"' &&
+                         rest[0] != '\'' && rest[0] != '[' && rest[0] != '{';
+      if (opens) {
+        for (size_t next = l + 1; next < lines.size(); ++next) {
+          size_t next_column = 0;
+          if (!content(lines[next], &next_column)) continue;
+          if (next_column == key && is_item(lines[next], next_column)) open.push_back({key});
+          break;
+        }
+      }
+    }
+    out += line;
+    if (l + 1 < lines.size()) out += '\n';
+  }
+  return out;
+}
+
 // Checks YAML text before OpenCV parses it, with a bounded scan of its own:
 // the nesting depth of block (indentation, "- ") and flow ("[", "{")
 // collections is at most kMaxNestingDepth. Returns the text to give OpenCV:
@@ -262,7 +332,7 @@ std::string PrepareYaml(const std::string& path, const std::string& text) {
     Fail(path, "line " + std::to_string(bracket_lines.back()) + ": a '" +
                    std::string(1, brackets.back()) + "' that is never closed");
   }
-  return out;
+  return IndentSequences(out);
 }
 
 // Checks the element nesting of XML text (at most kMaxNestingDepth) before
