@@ -77,6 +77,12 @@ int main(int argc, char** argv) {
   for (const Command& command : Commands()) {
     if (command.name != name) continue;
     std::string program = "poseinit " + name;
+    // Errors of "poseinit cameras check ..." are named so.
+    std::string who = program;
+    if (name == "cameras" && argc > 2 &&
+        (std::strcmp(argv[2], "check") == 0 || std::strcmp(argv[2], "convert") == 0)) {
+      who += std::string(" ") + argv[2];
+    }
     std::vector<char*> args;
     args.push_back(program.data());
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
@@ -87,10 +93,10 @@ int main(int argc, char** argv) {
       poseinit::FlushStdout();
       return code;
     } catch (const std::bad_alloc&) {
-      std::cerr << "poseinit " << name << ": error: out of memory\n";
+      std::cerr << who << ": error: out of memory\n";
       return 1;
     } catch (const std::exception& error) {
-      std::cerr << "poseinit " << name << ": error: " << error.what() << "\n";
+      std::cerr << who << ": error: " << error.what() << "\n";
       return 1;
     }
   }
