@@ -35,16 +35,12 @@ void AddMeshReadOptions(CLI::App* app, MeshReadOptions* options) {
       ->check(CLI::Range(int64_t{1}, int64_t{2147483647}));
 }
 
-void AddSilhouetteReadOptions(CLI::App* app, SilhouetteSetReadOptions* read) {
-  app->add_option("--masks", read->masks,
-                  "the masks, apart from the cameras: a folder (its image files) or a glob "
-                  "('sil/*.png'), sorted by name; paired with the cameras by name stem "
-                  "(cam03.jpg and cam03.png) when every camera matches one, else in order "
-                  "when the counts are equal (default: each camera's image)");
+void AddCameraReadOptions(CLI::App* app, CameraReadOptions* cameras,
+                          const std::string& image_size_help) {
   app->add_option_function<std::string>(
       "--camera-format",
-      [read](const std::string& name) {
-        if (!ParseCameraFormat(name, &read->cameras.format)) {
+      [cameras](const std::string& name) {
+        if (!ParseCameraFormat(name, &cameras->format)) {
           throw CLI::ValidationError("--camera-format",
                                      "'" + name +
                                          "' is none of auto, poseinit, middlebury, matrices, "
@@ -55,7 +51,7 @@ void AddSilhouetteReadOptions(CLI::App* app, SilhouetteSetReadOptions* read) {
       "middlebury, matrices, projections, colmap, opencv, toml");
   app->add_option_function<std::string>(
       "--image-size",
-      [read](const std::string& text) {
+      [cameras](const std::string& text) {
         const size_t x = text.find_first_of("xX");
         int width = 0, height = 0;
         size_t used_w = 0, used_h = 0;
@@ -70,10 +66,20 @@ void AddSilhouetteReadOptions(CLI::App* app, SilhouetteSetReadOptions* read) {
             height <= 0) {
           throw CLI::ValidationError("--image-size", "'" + text + "' is not WIDTHxHEIGHT (640x480)");
         }
-        read->cameras.image_size = std::make_pair(width, height);
+        cameras->image_size = std::make_pair(width, height);
       },
-      "WIDTHxHEIGHT of the cameras' images, for camera files without sizes (default: "
-      "each camera's mask's)");
+      image_size_help);
+}
+
+void AddSilhouetteReadOptions(CLI::App* app, SilhouetteSetReadOptions* read) {
+  app->add_option("--masks", read->masks,
+                  "the masks, apart from the cameras: a folder (its image files) or a glob "
+                  "('sil/*.png'), sorted by name; paired with the cameras by name stem "
+                  "(cam03.jpg and cam03.png) when every camera matches one, else in order "
+                  "when the counts are equal (default: each camera's image)");
+  AddCameraReadOptions(app, &read->cameras,
+                       "WIDTHxHEIGHT of the cameras' images, for camera files without sizes "
+                       "(default: each camera's mask's)");
   app->add_option("--max-image-pixels", read->max_image_pixels,
                   "most pixels of one silhouette image, checked from its header")
       ->capture_default_str()

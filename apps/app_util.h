@@ -43,12 +43,19 @@ void AddSilhouetteNoiseOptions(CLI::App* app, HullOptions* hull);
 /// label-mesh, evaluate).
 void AddLabelHullOptions(CLI::App* app, HullOptions* hull);
 
+/// How a camera file is read (cameras convert, and through
+/// AddSilhouetteReadOptions hull, label, cameras check): --camera-format
+/// NAME (CameraReadOptions::format: auto, poseinit, middlebury, matrices,
+/// projections, colmap, opencv, toml) and --image-size WxH
+/// (CameraReadOptions::image_size, described by `image_size_help`), parsed
+/// as they are read (a bad value is CLI11's one-line error).
+void AddCameraReadOptions(CLI::App* app, CameraReadOptions* cameras,
+                          const std::string& image_size_help);
+
 /// How a silhouette set is found and read (hull, label, cameras check):
 /// --masks DIR_OR_GLOB (SilhouetteSetReadOptions::masks: masks apart from
-/// the cameras, paired by name stem or order), --camera-format NAME
-/// (CameraReadOptions::format: auto, poseinit, middlebury, matrices,
-/// projections, colmap, opencv, toml), --image-size WxH
-/// (CameraReadOptions::image_size), --max-image-pixels and --confine.
+/// the cameras, paired by name stem or order), AddCameraReadOptions's
+/// --camera-format and --image-size, --max-image-pixels and --confine.
 /// The option values are parsed as they are read (a bad one is CLI11's
 /// one-line error); nothing to finish after parsing.
 void AddSilhouetteReadOptions(CLI::App* app, SilhouetteSetReadOptions* read);

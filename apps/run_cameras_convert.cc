@@ -16,25 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// "640x480" -> (640, 480); throws naming the option otherwise.
-std::pair<int, int> ParseImageSize(const std::string& text) {
-  const size_t x = text.find_first_of("xX");
-  int width = 0, height = 0;
-  size_t used_w = 0, used_h = 0;
-  try {
-    if (x == std::string::npos) throw std::invalid_argument(text);
-    width = std::stoi(text.substr(0, x), &used_w);
-    height = std::stoi(text.substr(x + 1), &used_h);
-  } catch (const std::exception&) {
-    used_w = 0;
-  }
-  if (used_w == 0 || used_w != x || used_h != text.size() - x - 1 || width <= 0 ||
-      height <= 0) {
-    throw CLI::ValidationError("--image-size", "'" + text + "' is not WIDTHxHEIGHT (640x480)");
-  }
-  return {width, height};
-}
-
 // A camera's image path as seen from the folder `to` (relative paths stay
 // relative, so that the written file finds the same images).
 std::string Rebase(const std::string& image, const std::string& from, const std::string& to) {
@@ -92,23 +73,10 @@ int RunCamerasConvert(int argc, char** argv) {
       ->required();
   app.add_option("--out", out, "the poseinit camera set to write (.yaml, .yml or .xml)")
       ->required();
-  app.add_option_function<std::string>(
-      "--camera-format",
-      [&options](const std::string& name) {
-        if (!ParseCameraFormat(name, &options.format)) {
-          throw CLI::ValidationError("--camera-format",
-                                     "'" + name +
-                                         "' is none of auto, poseinit, middlebury, matrices, "
-                                         "projections, colmap, opencv, toml");
-        }
-      },
-      "the input's format (auto: chosen from its content): auto, poseinit, middlebury, "
-      "matrices, projections, colmap, opencv, toml");
-  app.add_option_function<std::string>(
-      "--image-size",
-      [&options](const std::string& text) { options.image_size = ParseImageSize(text); },
-      "WIDTHxHEIGHT of the images, for formats without sizes whose images are not beside "
-      "the file (projection lists, Middlebury, OpenCV files without image_width)");
+  AddCameraReadOptions(&app, &options,
+                       "WIDTHxHEIGHT of the images, for formats without sizes whose images "
+                       "are not beside the file (projection lists, Middlebury, OpenCV files "
+                       "without image_width)");
   POSEINIT_PARSE(app, argc, argv);
 
   CameraSet cameras = ReadInput(in, options);
