@@ -20,6 +20,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -116,30 +117,6 @@ std::string LineColumn(const std::string& text, size_t position) {
   const size_t column = position - line_start;
   return "line " + std::to_string(line) + ", column " +
          std::to_string(column == 0 ? 1 : column);
-}
-
-/// The byte after the bracket that opens level max_depth + 1 (strings
-/// skipped), for the message of a document nested too deep.
-size_t TooDeepAt(const std::string& text, int max_depth) {
-  int depth = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > max_depth) return i + 1;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return text.size();
 }
 
 /// Builds the document like nlohmann's own DOM parser, but refuses to open a
@@ -272,6 +249,28 @@ std::string Dump(const OrderedJson& document, int indent) {
 
 }  // namespace
 
+size_t JsonTooDeepAt(std::string_view text, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return i + 1;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return std::string_view::npos;
+}
+
 nlohmann::json ParseJsonText(const std::string& text, const std::string& source,
                              int max_depth) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
@@ -283,7 +282,7 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source,
   if (builder.too_deep()) {
     throw std::invalid_argument(source + ": JSON nested deeper than " +
                                 std::to_string(max_depth) + " levels (at " +
-                                LineColumn(text, TooDeepAt(text, max_depth)) +
+                                LineColumn(text, JsonTooDeepAt(text, max_depth)) +
                                 ")");
   }
   if (!ok) {

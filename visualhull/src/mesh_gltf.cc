@@ -39,11 +39,13 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "poseinit/core/json_io.h"
 #include "poseinit/visualhull/mesh_io.h"
 
 namespace poseinit {
@@ -91,32 +93,6 @@ uint32_t Le32(const unsigned char* p) {
   return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
          static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
 }
-
-// The deepest nesting of arrays and objects in a JSON text (strings skipped),
-// without parsing it: TinyGLTF's copy of `extras` recurses once per level.
-int JsonDepth(const char* text, size_t size) {
-  int depth = 0, deepest = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < size; ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
-
-constexpr int kMaxJsonDepth = 64;
 
 // A URI decoded exactly as TinyGLTF 2.7 decodes a buffer's URI before it
 // looks for the file (its dlib::urldecode: '+' is a space, '%' and the two
@@ -981,7 +957,9 @@ TriangleMesh ReadGltfMesh(const std::string& path, uintmax_t file_size,
   size_t json_at = 0, json_length = bytes.size();
   if (binary) std::tie(json_at, json_length) = CheckGlb(path, bytes);
   const char* json = reinterpret_cast<const char*>(bytes.data()) + json_at;
-  if (JsonDepth(json, json_length) > kMaxJsonDepth) {
+  // TinyGLTF's copy of `extras` recurses once per level.
+  if (JsonTooDeepAt(std::string_view(json, json_length), kMaxJsonDepth) !=
+      std::string_view::npos) {
     Fail(path, "the JSON nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   }
   // The buffers' URIs, before TinyGLTF reads any file.

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -14,6 +15,13 @@ namespace poseinit {
 
 /// Largest nesting depth of a JSON document poseinit reads (objects and arrays).
 constexpr int kMaxJsonDepth = 64;
+
+/// The byte after the bracket that opens nesting level max_depth + 1 of a
+/// JSON text (strings skipped), without parsing it; std::string_view::npos
+/// when the text nests at most max_depth deep. For the message of a document nested
+/// too deep, and for texts handed to another parser (TinyGLTF's copies
+/// recurse once per level).
+size_t JsonTooDeepAt(std::string_view text, int max_depth);
 
 /// Parses JSON text with nlohmann, refusing documents nested deeper than
 /// max_depth (checked while parsing, through nlohmann's SAX interface, so
