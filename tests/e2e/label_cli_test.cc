@@ -10,24 +10,17 @@
 
 #include "../lobed_blob.h"
 #include "cli_fixture.h"
+#include "labels_json.h"
 
 namespace poseinit {
 namespace {
 
 namespace fs = std::filesystem;
 
+using testing_cli::Distance;
 using testing_cli::Quoted;
 using testing_cli::RunResult;
 using testing_cli::Slurp;
-
-double Distance(const nlohmann::json& a, const nlohmann::json& b) {
-  double sum = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double d = a[i].get<double>() - b[i].get<double>();
-    sum += d * d;
-  }
-  return std::sqrt(sum);
-}
 
 class LabelCliTest : public testing_cli::CliFixture {
  protected:
