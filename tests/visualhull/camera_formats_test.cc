@@ -27,6 +27,8 @@ namespace poseinit {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_util::ThrowsNaming;
+using testing_util::WriteText;
 
 const std::string kDinoPar =
     std::string(POSEINIT_SHARED_DATA) + "/middlebury_dino_sparse_ring/dinoSR_par.txt";
@@ -35,11 +37,6 @@ std::string Folder(const std::string& name) {
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   return testing_util::TestDir("poseinit_camfmt_test_", name + "_" + test, /*fresh=*/true)
       .string();
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
 }
 
 std::string Num(double v) {
@@ -123,32 +120,6 @@ void ExpectProjectsAsTruth(const CameraSet& set, const std::vector<TruthCamera>&
       EXPECT_NEAR(p.y(), pixels[i].y, tolerance) << "camera " << c << " point " << i;
     }
   }
-}
-
-// Succeeds when `call` throws std::invalid_argument starting with
-// "<path>: " and containing every one of `parts`, on one line.
-::testing::AssertionResult Throws(const std::function<void()>& call, const std::string& path,
-                                  const std::vector<std::string>& parts) {
-  try {
-    call();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    if (what.rfind(path + ": ", 0) != 0) {
-      return ::testing::AssertionFailure() << "\"" << what << "\" does not start with " << path;
-    }
-    if (what.find('\n') != std::string::npos) {
-      return ::testing::AssertionFailure() << "\"" << what << "\" is not one line";
-    }
-    for (const std::string& part : parts) {
-      if (what.find(part) == std::string::npos) {
-        return ::testing::AssertionFailure() << "\"" << what << "\" lacks \"" << part << "\"";
-      }
-    }
-    return ::testing::AssertionSuccess();
-  } catch (const std::exception& e) {
-    return ::testing::AssertionFailure() << "other exception: " << e.what();
-  }
-  return ::testing::AssertionFailure() << "no exception";
 }
 
 CameraReadOptions Format(CameraFormat format) {
@@ -373,7 +344,7 @@ TEST(CameraFormats, ProjectionListWithoutSize) {
   const std::vector<TruthCamera> truth = Ring(0);
   const std::string path = dir + "/list.txt";
   WriteText(path, ProjectionList(truth));
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(path); }, path,
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(path); }, path,
                      {"camera #0 (cam0)", "line 2", "--image-size WxH"}));
   CameraReadOptions options;
   options.allow_unknown_size = true;
@@ -477,7 +448,7 @@ TEST(CameraFormats, ColmapLargeImagesTxtIsStreamed) {
   EXPECT_EQ(set.cameras[1].camera_from_world_translation.z(), 2.0);
   // An image line longer than 64 KB is refused, naming the line.
   WriteText(dir + "/images.txt", "1 1 0 0 0 0 0 1 1 " + std::string(70000, 'a') + "\n\n");
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir); }, dir + "/images.txt",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir); }, dir + "/images.txt",
                      {"line 1", "longer than 64 KB"}));
 }
 
@@ -722,11 +693,11 @@ TEST(CameraFormats, ForcedFormatIsHonoured) {
   WriteText(dir + "/calib.txt", Toml(Ring(5)));
   ExpectProjectsAsTruth(ReadCameraSet(dir + "/calib.txt"), Ring(5));
   // Forcing the wrong format fails with that format's message.
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/calib.txt", Format(CameraFormat::kMiddlebury)); },
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/calib.txt", Format(CameraFormat::kMiddlebury)); },
                      dir + "/calib.txt", {"number of cameras"}));
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/cams.dat", Format(CameraFormat::kToml)); },
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/cams.dat", Format(CameraFormat::kToml)); },
                      dir + "/cams.dat", {"line 1", "malformed TOML"}));
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/cams.dat", Format(CameraFormat::kColmap)); },
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/cams.dat", Format(CameraFormat::kColmap)); },
                      dir + "/cams.dat", {"not a COLMAP model file"}));
   // Format names.
   CameraFormat format = CameraFormat::kAuto;
@@ -757,7 +728,7 @@ TEST(CameraFormats, FindCameraFileFindsEachFormat) {
   // Several of one kind: all named.
   WriteText(folder("two") + "/a.toml", Toml(truth));
   WriteText(root + "/two/b.toml", Toml(truth));
-  EXPECT_TRUE(Throws([&] { FindCameraFile(root + "/two"); }, root + "/two",
+  EXPECT_TRUE(ThrowsNaming([&] { FindCameraFile(root + "/two"); }, root + "/two",
                      {"a.toml", "b.toml", "several"}));
   // One OpenCV calibration file per camera: the folder itself.
   for (const TruthCamera& c : truth) {
@@ -767,7 +738,7 @@ TEST(CameraFormats, FindCameraFileFindsEachFormat) {
   EXPECT_EQ(FindCameraFile(root + "/opencv"), root + "/opencv");
   ExpectProjectsAsTruth(ReadCameraSet(FindCameraFile(root + "/opencv")), truth);
   folder("none");
-  EXPECT_TRUE(Throws([&] { FindCameraFile(root + "/none"); }, root + "/none",
+  EXPECT_TRUE(ThrowsNaming([&] { FindCameraFile(root + "/none"); }, root + "/none",
                      {"no camera file", "COLMAP", "--camera-format", "poseinit cameras convert"}));
 }
 
@@ -785,7 +756,7 @@ void ExpectAllFail(const std::string& dir, const std::vector<Bad>& cases,
   for (const Bad& c : cases) {
     const std::string path = dir + "/" + c.name;
     WriteText(path, c.text);
-    EXPECT_TRUE(Throws([&] { ReadCameraSet(path, options); }, path, c.parts)) << c.name;
+    EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(path, options); }, path, c.parts)) << c.name;
   }
 }
 
@@ -834,7 +805,7 @@ TEST(CameraFormats, MalformedColmap) {
     std::stringstream text;
     text << in.rdbuf();
     WriteText(dir + "/" + file, Replace(text.str(), from, to));
-    EXPECT_TRUE(Throws([&] { ReadCameraSet(dir); }, dir + "/" + file, parts)) << from << " " << to;
+    EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir); }, dir + "/" + file, parts)) << from << " " << to;
   };
   text_case("cameras.txt", "2 OPENCV", "2 FISHEYE_X", {"camera id 2", "line 5", "unknown camera model 'FISHEYE_X'"});
   text_case("cameras.txt", "3 OPENCV", "3 OPENCV_FISHEYE",
@@ -857,7 +828,7 @@ TEST(CameraFormats, MalformedColmap) {
     std::string data = bytes.str();
     edit(&data);
     WriteText(dir + "/" + file, data);
-    EXPECT_TRUE(Throws([&] { ReadCameraSet(dir); }, dir + "/" + file, parts)) << file;
+    EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir); }, dir + "/" + file, parts)) << file;
   };
   bin_case("cameras.bin", [](std::string* d) { d->resize(d->size() - 5); },
            {"camera id 4", "truncated"});
@@ -953,7 +924,7 @@ TEST(CameraFormats, YamlAsStandardWritersIndentIt) {
   std::string bad = text;
   bad.replace(bad.find("  height: 480\n  name: cam01"), 14, "  height: abc\n");
   WriteText(dir + "/bad.yaml", bad);
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/bad.yaml"); }, dir + "/bad.yaml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/bad.yaml"); }, dir + "/bad.yaml",
                      {"camera #1 (cam01)", "height"}));
 }
 
@@ -970,21 +941,21 @@ TEST(CameraFormats, MalformedOpenCv) {
        << "distortion_coefficients" << cv::Mat(c.distortion)
        << "extrinsic_parameters" << cv::Mat::zeros(3, 6, CV_64F);
   });
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/board.yml"); }, dir + "/board.yml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/board.yml"); }, dir + "/board.yml",
                      {"camera #0 (board)", "no rvec/tvec or R/T", "the camera's pose is needed",
                       "board"}));
   file("no_tvec.yml", [&](cv::FileStorage& fs) {
     fs << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << cv::Mat(c.k)
        << "rvec" << cv::Mat(c.rvec);
   });
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/no_tvec.yml"); }, dir + "/no_tvec.yml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/no_tvec.yml"); }, dir + "/no_tvec.yml",
                      {"camera #0 (no_tvec)", "tvec: missing"}));
   file("shape.yml", [&](cv::FileStorage& fs) {
     fs << "cam_a" << "{" << "image_width" << 640 << "image_height" << 480 << "camera_matrix"
        << cv::Mat::eye(2, 3, CV_64F) << "rvec" << cv::Mat(c.rvec) << "tvec" << cv::Mat(c.tvec)
        << "}";
   });
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/shape.yml"); }, dir + "/shape.yml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/shape.yml"); }, dir + "/shape.yml",
                      {"camera #0 (cam_a)", "camera_matrix", "expected 3x3"}));
   file("prism.yml", [&](cv::FileStorage& fs) {
     std::vector<double> d(12, 0.0);
@@ -992,11 +963,11 @@ TEST(CameraFormats, MalformedOpenCv) {
     fs << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << cv::Mat(c.k)
        << "distortion_coefficients" << d << "rvec" << cv::Mat(c.rvec) << "tvec" << cv::Mat(c.tvec);
   });
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/prism.yml"); }, dir + "/prism.yml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/prism.yml"); }, dir + "/prism.yml",
                      {"camera #0 (prism)", "coefficient 10", "not 0"}));
   WriteText(dir + "/nosize.yaml",
             "camera_matrix: [800, 0, 320, 0, 800, 240, 0, 0, 1]\nrvec: [0, 0, 0]\ntvec: [0, 0, 1]\n");
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/nosize.yaml"); }, dir + "/nosize.yaml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/nosize.yaml"); }, dir + "/nosize.yaml",
                      {"camera #0 (nosize)", "--image-size"}));
   CameraReadOptions sized;
   sized.image_size = std::make_pair(640, 480);
@@ -1004,16 +975,16 @@ TEST(CameraFormats, MalformedOpenCv) {
   WriteText(dir + "/nan.yaml",
             "camera_matrix: [800, 0, .nan, 0, 800, 240, 0, 0, 1]\nrvec: [0, 0, 0]\n"
             "tvec: [0, 0, 1]\nimage_width: 640\nimage_height: 480\n");
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/nan.yaml"); }, dir + "/nan.yaml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/nan.yaml"); }, dir + "/nan.yaml",
                      {"camera #0 (nan)", "camera_matrix[2]: not finite"}));
   fs::create_directories(dir + "/empty");
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/empty", Format(CameraFormat::kOpenCv)); },
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/empty", Format(CameraFormat::kOpenCv)); },
                      dir + "/empty", {"no OpenCV calibration files"}));
   // An empty key in an indented map: OpenCV 4.6's parser throws
   // std::length_error, not cv::Exception (found by the camera_opencv fuzz
   // target); the file is still named, in one line.
   WriteText(dir + "/empty_key.yml", "cam00:\n   a: 1\n   : 2\n");
-  EXPECT_TRUE(Throws([&] { ReadCameraSet(dir + "/empty_key.yml"); }, dir + "/empty_key.yml",
+  EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(dir + "/empty_key.yml"); }, dir + "/empty_key.yml",
                      {"malformed camera file", "OpenCV's parser failed"}));
 }
 

@@ -25,6 +25,8 @@ namespace poseinit {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_util::ThrowsNaming;
+using testing_util::WriteText;
 
 const std::string kDinoDir = std::string(POSEINIT_SHARED_DATA) + "/middlebury_dino_sparse_ring";
 
@@ -34,37 +36,6 @@ std::string TempFolder(const std::string& name) {
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   return testing_util::TestDir("poseinit_camera_test_", name + "_" + test, /*fresh=*/true)
       .string();
-}
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-// Succeeds when `call` throws std::invalid_argument whose message starts
-// with "<path>: " and contains every one of `parts`.
-::testing::AssertionResult ThrowsNaming(const std::function<void()>& call,
-                                        const std::string& path,
-                                        const std::vector<std::string>& parts) {
-  try {
-    call();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    if (what.rfind(path + ": ", 0) != 0) {
-      return ::testing::AssertionFailure()
-             << "message \"" << what << "\" does not start with \"" << path << ": \"";
-    }
-    for (const std::string& part : parts) {
-      if (what.find(part) == std::string::npos) {
-        return ::testing::AssertionFailure()
-               << "message \"" << what << "\" lacks \"" << part << "\"";
-      }
-    }
-    return ::testing::AssertionSuccess() << what;
-  } catch (const std::exception& e) {
-    return ::testing::AssertionFailure() << "threw another exception: " << e.what();
-  }
-  return ::testing::AssertionFailure() << "did not throw";
 }
 
 // A random camera looking at the origin from 2..6 units away.
@@ -353,7 +324,7 @@ TEST(CameraIoTest, YamlRoundTripIsExact) {
 TEST(CameraIoTest, YamlByHandWithFlatSequences) {
   const std::string folder = TempFolder("yaml_by_hand");
   const std::string path = folder + "/hand.yaml";
-  WriteFile(path,
+  WriteText(path,
             "%YAML:1.0\n"
             "---\n"
             "schema_version: 1\n"
@@ -479,7 +450,7 @@ TEST(CameraIoTest, MiddleburyOfOurOwn) {
   const std::string folder = TempFolder("own_middlebury");
   cv::imwrite(folder + "/view1.png", cv::Mat(120, 160, CV_8UC1, cv::Scalar(0)));
   cv::imwrite(folder + "/view2.jpg", cv::Mat(90, 70, CV_8UC3, cv::Scalar(0, 0, 0)));
-  WriteFile(folder + "/own_par.txt",
+  WriteText(folder + "/own_par.txt",
             "2\n"
             "view1.png 200 0 79.5 0 210 59.5 0 0 1  1 0 0 0 1 0 0 0 1  0.1 -0.2 3\n"
             "view2.jpg 400 0 34.5 0 400 44.5 0 0 2  0 1 0 -1 0 0 0 0 1  0 0 4\n");
@@ -502,7 +473,7 @@ TEST(CameraIoTest, MatrixFormatByHand) {
   const std::string folder = TempFolder("matrix_by_hand");
   const std::string path = folder + "/p.txt";
   // P = -3 K [R | t] with K = [500 0 320; 0 500 240; 0 0 1], R = I, t = (0 0 5).
-  WriteFile(path,
+  WriteText(path,
             "# two cameras\n"
             "\n"
             "front 640 480 front.png\n"
@@ -537,7 +508,7 @@ class CameraBadInputTest : public ::testing::Test {
   // Writes `text` to folder/name and returns the path.
   std::string File(const std::string& name, const std::string& text) {
     const std::string path = folder_ + "/" + name;
-    WriteFile(path, text);
+    WriteText(path, text);
     return path;
   }
 
@@ -702,7 +673,7 @@ TEST_F(CameraBadInputTest, MalformedMiddlebury) {
     EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(path); }, path, {c.message})) << c.text;
   }
   // An image that is no image.
-  WriteFile(folder_ + "/fake.png", "this is not a PNG");
+  WriteText(folder_ + "/fake.png", "this is not a PNG");
   const std::string fake =
       File("fake_par.txt", "1\nfake.png 200 0 9.5 0 200 4.5 0 0 1 1 0 0 0 1 0 0 0 1 0 0 3\n");
   EXPECT_TRUE(ThrowsNaming([&] { ReadCameraSet(fake); }, fake, {"fake.png", "cannot be read"}));

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <exception>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace poseinit {
 namespace testing_util {
@@ -36,6 +40,41 @@ std::string ErrorOf(F f) {
   }
   ADD_FAILURE() << "no std::invalid_argument thrown";
   return "";
+}
+
+/// Succeeds when `call` throws std::invalid_argument whose message starts
+/// with "<path>: ", is one line and contains every one of `parts`.
+inline ::testing::AssertionResult ThrowsNaming(const std::function<void()>& call,
+                                               const std::string& path,
+                                               const std::vector<std::string>& parts) {
+  try {
+    call();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind(path + ": ", 0) != 0) {
+      return ::testing::AssertionFailure()
+             << "message \"" << what << "\" does not start with \"" << path << ": \"";
+    }
+    if (what.find('\n') != std::string::npos) {
+      return ::testing::AssertionFailure() << "message \"" << what << "\" is not one line";
+    }
+    for (const std::string& part : parts) {
+      if (what.find(part) == std::string::npos) {
+        return ::testing::AssertionFailure()
+               << "message \"" << what << "\" lacks \"" << part << "\"";
+      }
+    }
+    return ::testing::AssertionSuccess() << what;
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "threw another exception: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "threw nothing";
+}
+
+/// Writes `text` to `path` as it is.
+inline void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
 }
 
 }  // namespace testing_util
