@@ -12,6 +12,7 @@
 #include "poseinit/core/alignment.h"
 #include "poseinit/pipeline/bench_align.h"
 #include "poseinit/pipeline/bench_hull.h"
+#include "poseinit/pipeline/bench_label_mesh.h"
 #include "poseinit/pipeline/bench_render.h"
 #include "poseinit/pipeline/bench_pipeline.h"
 #include "poseinit/pipeline/bench_skeleton.h"
@@ -37,6 +38,9 @@ constexpr Benchmark kBenchmarks[] = {
      "size"},
     {"pipeline",
      "8 silhouettes of 640x480 on disk to a written labels.json, per stage"},
+    {"label-mesh",
+     "the whole LabelMesh (label-mesh with no options) on a 12k-vertex mesh, "
+     "per stage"},
 };
 
 void PrintBenchmarks(std::ostream& out) {
@@ -44,7 +48,7 @@ void PrintBenchmarks(std::ostream& out) {
   for (const Benchmark& benchmark : kBenchmarks) {
     out << "  " << benchmark.name
         << std::string(
-               10 - std::min<size_t>(9, std::string(benchmark.name).size()),
+               12 - std::min<size_t>(11, std::string(benchmark.name).size()),
                ' ')
         << benchmark.summary << "\n";
   }
@@ -247,6 +251,44 @@ int RunBench(int argc, char** argv) {
                        "threads of the hull (0: one per core)")
       ->capture_default_str();
 
+  BenchLabelMeshOptions label_mesh_options;
+  bool label_mesh_json = false;
+  CLI::App* label_mesh = app.add_subcommand(
+      "label-mesh",
+      "Milliseconds of the whole LabelMesh (preparation, skeleton, trees, "
+      "alignment, labels; not reading the file) as 'label-mesh MESH' with no "
+      "options runs it: median, min and max of --runs calls, the median of "
+      "each stage, and whether the labels were right when the ground truth "
+      "is known. Default: a generated subject with about 12,000 vertices; "
+      "target: median at most 1000 ms on 2 cores.");
+  label_mesh->add_option("--mesh", label_mesh_options.mesh_path,
+                         "time this mesh instead (e.g. "
+                         "../shared/data/makehuman/makehuman_body.obj; OBJ, "
+                         "OFF, PLY, STL, glTF)");
+  label_mesh->add_option("--truth", label_mesh_options.truth_path,
+                         "ground truth of --mesh (default: NAME_joints.json "
+                         "or NAME.ground_truth.json beside it, or a joints "
+                         "file of its folder naming it)");
+  label_mesh->add_option("--vertices", label_mesh_options.target_vertices,
+                         "vertices of the generated subject")
+      ->capture_default_str();
+  label_mesh->add_option("--pose", label_mesh_options.pose,
+                         "named pose of the generated subject")
+      ->capture_default_str();
+  label_mesh
+      ->add_option("--runs,--repeat", label_mesh_options.repeat,
+                   "timed runs (median, min, max)")
+      ->capture_default_str();
+  label_mesh
+      ->add_option("--warmup", label_mesh_options.warmup,
+                   "untimed runs first")
+      ->capture_default_str();
+  label_mesh
+      ->add_option("--threads", label_mesh_options.label.num_threads,
+                   "threads of LabelMesh (0: one per core)")
+      ->capture_default_str();
+  label_mesh->add_flag("--json", label_mesh_json, "print one JSON object");
+
   if (argc >= 2 && argv[1][0] != '-') {
     const std::string name = argv[1];
     bool known = false;
@@ -315,6 +357,21 @@ int RunBench(int argc, char** argv) {
           std::cerr << "bench pipeline: " << pose << "\n";
         });
     std::cout << BenchPipelineTable(result);
+    return 0;
+  }
+  if (label_mesh->parsed()) {
+    std::string why;
+    if (!label_mesh_options.Check(&why)) {
+      std::cerr << "poseinit " << why << "\n";
+      return 2;
+    }
+    const BenchLabelMeshResult result = RunBenchLabelMesh(
+        label_mesh_options, [](int run, int runs, double ms) {
+          std::cerr << "bench label-mesh: [" << run + 1 << "/" << runs << "] "
+                    << static_cast<int>(ms + 0.5) << " ms\n";
+        });
+    std::cout << (label_mesh_json ? BenchLabelMeshJson(result) + "\n"
+                                  : BenchLabelMeshTable(result));
     return 0;
   }
   if (synth->parsed()) {

@@ -62,7 +62,10 @@ int RunEvaluate(int argc, char** argv) {
       "at which stage it fails: generates subjects (random poses and body proportions), "
       "renders them through a camera ring, labels and scores every frame for every "
       "condition of the grid (the cross product of the lists). With --meshes, labels "
-      "every mesh with a ground-truth file instead. Writes report.md, report.csv, "
+      "every mesh with a ground-truth file instead, as label-mesh with no options would "
+      "(up estimated, the default repair), and with --via-silhouettes through rendered "
+      "views too; --orientations turns every subject (mesh and ground truth together) "
+      "to each of 8 orientations. Writes report.md, report.csv, "
       "report.json, plots and a gallery of the worst failures into --out.",
       argv[0]);
   EvaluateOptions options;
@@ -98,9 +101,24 @@ int RunEvaluate(int argc, char** argv) {
                  "default (the adult defaults, 1.75 m)")
       ->capture_default_str();
   app.add_option("--meshes", options.meshes_dir,
-                 "score label-mesh (with repair) on every mesh under this folder that has a "
-                 "ground-truth file (NAME_joints.json, NAME.ground_truth.json, "
-                 "ground_truth.json) instead of generated subjects");
+                 "score label-mesh (no options: up estimated, the default repair) on every "
+                 "mesh under this folder that has a ground-truth file (NAME_joints.json, "
+                 "NAME.ground_truth.json, ground_truth.json) instead of generated subjects");
+  app.add_flag("--via-silhouettes", options.via_silhouettes,
+               "with --meshes: also label each mesh through --views cameras rendered around "
+               "it (label-mesh --via-silhouettes; the camera set's up left out, so up is "
+               "estimated), each --noise level and --resolution; separate conditions");
+  std::string orientations;
+  std::string orientation_help =
+      "turn every subject, mesh and ground truth together about the mesh's bounding-box "
+      "centre, to each orientation of the list (no list: all 8), each a condition: ";
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    orientation_help += o.name + " (" + o.description + "); ";
+  }
+  orientation_help +=
+      "for a subject standing with +Y up, facing +Z (in its own frame otherwise). Generated "
+      "subjects' views then have no up either";
+  app.add_option("--orientations", orientations, orientation_help)->expected(0, 1);
   app.add_option("--threads", options.num_threads, "frames in parallel (0: one per core)")
       ->capture_default_str();
   app.add_option("--gallery", options.gallery_size, "worst failures drawn (0: none)")
@@ -128,13 +146,31 @@ int RunEvaluate(int argc, char** argv) {
     }
   }
   if (!options.meshes_dir.empty()) {
-    for (const char* option :
-         {"--views", "--noise", "--resolution", "--subjects", "--shapes", "--fill-holes",
-          "--max-misses"}) {
+    for (const char* option : {"--subjects", "--shapes"}) {
       if (app.count(option) > 0) {
         throw std::invalid_argument(std::string(option) + ": not used with --meshes");
       }
     }
+    if (!options.via_silhouettes) {
+      for (const char* option :
+           {"--views", "--noise", "--resolution", "--fill-holes", "--max-misses"}) {
+        if (app.count(option) > 0) {
+          throw std::invalid_argument(std::string(option) +
+                                      ": not used with --meshes without --via-silhouettes");
+        }
+      }
+    }
+  } else if (options.via_silhouettes) {
+    throw std::invalid_argument(
+        "--via-silhouettes: only with --meshes (generated subjects are always seen through "
+        "views)");
+  }
+  if (app.count("--orientations") > 0) {
+    options.orientations = orientations.empty()
+                               ? SplitList("--orientations", OrientationNames())
+                               : SplitList("--orientations", orientations);
+    for (const std::string& name : options.orientations) FindOrientation(name);
+    options.estimate_up = true;
   }
   options.views = IntList("--views", views);
   options.noise = SplitList("--noise", noise);

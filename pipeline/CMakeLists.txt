@@ -1,6 +1,7 @@
 add_library(poseinit_pipeline
   src/bench_align.cc
   src/bench_hull.cc
+  src/bench_label_mesh.cc
   src/bench_pipeline.cc
   src/bench_render.cc
   src/bench_skeleton.cc

@@ -41,6 +41,7 @@ if(NOT POSEINIT_CORE_ONLY)
 
   add_executable(pipeline_tests
     pipeline/bench_align_test.cc
+    pipeline/bench_label_mesh_test.cc
     pipeline/bench_skeleton_test.cc
     pipeline/evaluate_test.cc
     pipeline/label_test.cc

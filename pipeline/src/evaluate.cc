@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <map>
 #include <mutex>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "poseinit/core/file_write.h"
 #include "poseinit/pipeline/labels_io.h"
@@ -162,6 +164,12 @@ std::string ErrorStage(const std::string& message) {
              : "skeleton";
 }
 
+std::string Join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : separator) + item;
+  return text;
+}
+
 // Fills the frame from a finished (or failed) pipeline run.
 void Finish(const GroundTruth& truth, int true_genus, const LabelResult* result,
             const std::string& error, const FailureRule& rule, double tolerance_fraction,
@@ -194,6 +202,19 @@ void Finish(const GroundTruth& truth, int true_genus, const LabelResult* result,
     if (used.norm() > 1e-9 && real.norm() > 1e-9) {
       const double c = std::clamp(used.normalized().dot(real.normalized()), -1.0, 1.0);
       frame->facing_error_deg = std::acos(c) * 180.0 / M_PI;
+    }
+    frame->up_source = result->subject.up_source;
+    if (result->subject.up.norm() > 1e-12) {
+      const double c = std::clamp(result->subject.up.normalized().dot(up), -1.0, 1.0);
+      frame->up_error_deg = std::acos(c) * 180.0 / M_PI;
+    }
+    if (result->preparation) {
+      const PreparedMesh& prep = *result->preparation;
+      std::vector<std::string> done;
+      if (prep.repaired) done.push_back("repaired");
+      if (prep.reduced) done.push_back("reduced");
+      if (prep.refined) done.push_back("refined");
+      frame->preparation = done.empty() ? "as is" : Join(done, " ");
     }
     frame->hull_surface_offset = result->hull_surface_offset.value_or(0.0);
     frame->contact_leaves = static_cast<int>(result->contact_leaves.size());
@@ -232,12 +253,6 @@ struct Subject {
   std::string kind;
   std::string name;
 };
-
-std::string Join(const std::vector<std::string>& items, const std::string& separator) {
-  std::string text;
-  for (const std::string& item : items) text += (text.empty() ? "" : separator) + item;
-  return text;
-}
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
@@ -306,15 +321,25 @@ std::string DescribeFrame(const EvaluationFrame& frame) {
   return text.empty() ? "all right" : text;
 }
 
-std::string ConditionLabel(const EvaluationCondition& c) {
+// Whether the run turns its subjects (the labels then name the orientation,
+// "given" included).
+bool Oriented(const EvaluateOptions& o) {
+  return o.orientations.size() != 1 || o.orientations.front() != "given";
+}
+
+std::string ConditionLabel(const EvaluationCondition& c, bool orientation) {
+  const std::string prefix = orientation ? c.orientation + ": " : "";
   if (c.views == 0) {
-    return "mesh " + ToString(c.mode) + " " + ToString(c.cost) + " cleanup " +
+    return prefix + "mesh " + ToString(c.mode) + " " + ToString(c.cost) + " cleanup " +
            (c.cleanup ? "on" : "off");
   }
-  return std::to_string(c.views) + " views, noise " + c.noise + ", res " +
+  return prefix + std::to_string(c.views) + " views, noise " + c.noise + ", res " +
          std::to_string(c.resolution) + ", " + ToString(c.mode) + ", " + ToString(c.cost) +
          ", cleanup " + (c.cleanup ? "on" : "off");
 }
+
+// The condition without its orientation, for the per-case table.
+std::string InputLabel(const EvaluationCondition& c) { return ConditionLabel(c, false); }
 
 // Fields of the condition that differ across the grid, for legends.
 std::string VaryingLabel(const EvaluationCondition& c, const std::vector<EvaluationCondition>& all,
@@ -326,6 +351,9 @@ std::string VaryingLabel(const EvaluationCondition& c, const std::vector<Evaluat
     return false;
   };
   std::vector<std::string> parts;
+  if (varies([](const EvaluationCondition& x) { return x.orientation; })) {
+    parts.push_back(c.orientation);
+  }
   if (skip != "views" && varies([](const EvaluationCondition& x) { return x.views; })) {
     parts.push_back(std::to_string(c.views) + " views");
   }
@@ -382,8 +410,116 @@ SilhouetteNoiseOptions NoiseLevel(const std::string& name, uint32_t seed) {
   throw std::invalid_argument("noise level '" + name + "' is unknown (none, mild, strong)");
 }
 
+// ---------------------------------------------------------------------------
+// Orientations.
+
+const std::vector<SubjectOrientation>& SubjectOrientations() {
+  static const std::vector<SubjectOrientation> orientations = [] {
+    // Quarter turns written exactly (no 6e-17 from cos(pi/2)).
+    const auto about = [](int axis, int quarter_turns) {
+      const int q = ((quarter_turns % 4) + 4) % 4;
+      const double c = q == 0 ? 1 : q == 2 ? -1 : 0;
+      const double s = q == 1 ? 1 : q == 3 ? -1 : 0;
+      Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      r(a, a) = c;
+      r(a, b) = -s;
+      r(b, a) = s;
+      r(b, b) = c;
+      return r;
+    };
+    const Eigen::Matrix3d tilt =
+        Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    return std::vector<SubjectOrientation>{
+        {"given", "as the file has it", Eigen::Matrix3d::Identity()},
+        {"zup", "Z-up export (Blender's default): +Y becomes +Z, +Z becomes -Y", about(0, 1)},
+        {"upside-down", "head down, still facing +Z (180 degrees about the front-back axis)",
+         about(2, 2)},
+        {"yaw90", "turned 90 degrees about up (facing +X)", about(1, 1)},
+        {"yaw180", "turned 180 degrees about up (facing -Z)", about(1, 2)},
+        {"yaw270", "turned 270 degrees about up (facing -X)", about(1, 3)},
+        {"tilt30", "leaning 30 degrees forward (about the left-right axis)", tilt},
+        {"lying", "lying on its back, face up (+Y), head towards -Z", about(0, -1)},
+    };
+  }();
+  return orientations;
+}
+
+std::string OrientationNames() {
+  std::string names;
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    names += (names.empty() ? "" : ",") + o.name;
+  }
+  return names;
+}
+
+const SubjectOrientation& FindOrientation(const std::string& name) {
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    if (o.name == name) return o;
+  }
+  std::string listed;
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    listed += (listed.empty() ? "" : ", ") + o.name;
+  }
+  throw std::invalid_argument("--orientations: unknown orientation '" + name + "' (" + listed +
+                              ")");
+}
+
+Eigen::Matrix3d OrientationRotation(const std::string& name, const GroundTruth& truth) {
+  const Eigen::Matrix3d& rotation = FindOrientation(name).rotation;
+  const double up_norm = truth.up.norm();
+  if (!(up_norm > 1e-12) || !std::isfinite(up_norm)) {
+    throw std::invalid_argument(truth.source + ": the ground truth's up is zero");
+  }
+  const Eigen::Vector3d up = truth.up / up_norm;
+  const Eigen::Vector3d along = truth.facing - truth.facing.dot(up) * up;
+  if (!(along.norm() > 1e-9 * std::max(1.0, truth.facing.norm()))) {
+    throw std::invalid_argument(truth.source +
+                                ": the ground truth's facing is parallel to its up");
+  }
+  const Eigen::Vector3d facing = along.normalized();
+  Eigen::Matrix3d frame;
+  frame.col(0) = up.cross(facing);
+  frame.col(1) = up;
+  frame.col(2) = facing;
+  if (frame.isIdentity(1e-12)) return rotation;
+  return frame * rotation * frame.transpose();
+}
+
+OrientedSubject OrientSubject(const TriangleMesh& mesh, const GroundTruth& truth,
+                              const std::string& name) {
+  if (mesh.NumVertices() == 0) {
+    throw std::invalid_argument(truth.source + ": cannot turn an empty mesh");
+  }
+  OrientedSubject out;
+  out.rotation = OrientationRotation(name, truth);
+  const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose();
+  const Eigen::Vector3d hi = mesh.vertices.colwise().maxCoeff().transpose();
+  out.centre = 0.5 * (lo + hi);
+  out.mesh = mesh;
+  out.truth = truth;
+  if (name == "given") return out;  // bit for bit as read
+  const Eigen::Matrix3d& r = out.rotation;
+  const auto point = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return out.centre + r * (p - out.centre);
+  };
+  for (Eigen::Index i = 0; i < out.mesh.vertices.rows(); ++i) {
+    const Eigen::Vector3d p = mesh.vertices.row(i).transpose();
+    out.mesh.vertices.row(i) = point(p).transpose();
+  }
+  for (TruePart& part : out.truth.parts) {
+    part.base = point(part.base);
+    part.tip = point(part.tip);
+  }
+  out.truth.up = r * truth.up;
+  out.truth.facing = r * truth.facing;
+  out.truth.left = r * truth.left;
+  return out;
+}
+
 std::string EvaluationCondition::Name() const {
-  const std::string tail = ToString(mode) + "_" + ToString(cost) + "_" + (cleanup ? "on" : "off");
+  const std::string tail = ToString(mode) + "_" + ToString(cost) + "_" + (cleanup ? "on" : "off") +
+                           (orientation == "given" ? "" : "_" + orientation);
   if (views == 0) return "mesh_" + tail;
   return "v" + std::to_string(views) + "_" + noise + "_r" + std::to_string(resolution) + "_" +
          tail;
@@ -521,24 +657,31 @@ SubjectShape ShapeOfSubject(uint32_t seed, bool random_shapes) {
 std::vector<EvaluationCondition> EvaluateOptions::Conditions() const {
   std::vector<EvaluationCondition> conditions;
   const bool mesh = !meshes_dir.empty();
-  const std::vector<int> view_list = mesh ? std::vector<int>{0} : views;
-  const std::vector<std::string> noise_list = mesh ? std::vector<std::string>{"-"} : noise;
-  const std::vector<int> resolution_list = mesh ? std::vector<int>{0} : resolutions;
-  for (const int v : view_list) {
-    for (const std::string& n : noise_list) {
-      for (const int r : resolution_list) {
-        for (const AlignmentMode m : modes) {
-          for (const CostFunction c : costs) {
-            for (const bool clean : cleanup) {
-              EvaluationCondition condition;
-              condition.views = v;
-              condition.noise = n;
-              condition.resolution = r;
-              condition.mode = m;
-              condition.cost = c;
-              condition.cleanup = clean;
-              conditions.push_back(condition);
-            }
+  // (views, noise, resolution) of the inputs: mesh input labels the mesh
+  // itself (0, "-", 0), and with via_silhouettes the grid of views after it.
+  std::vector<std::tuple<int, std::string, int>> inputs;
+  if (mesh) inputs.emplace_back(0, "-", 0);
+  if (!mesh || via_silhouettes) {
+    for (const int v : views) {
+      for (const std::string& n : noise) {
+        for (const int r : resolutions) inputs.emplace_back(v, n, r);
+      }
+    }
+  }
+  for (const std::string& orientation : orientations) {
+    for (const auto& [v, n, r] : inputs) {
+      for (const AlignmentMode m : modes) {
+        for (const CostFunction c : costs) {
+          for (const bool clean : cleanup) {
+            EvaluationCondition condition;
+            condition.orientation = orientation;
+            condition.views = v;
+            condition.noise = n;
+            condition.resolution = r;
+            condition.mode = m;
+            condition.cost = c;
+            condition.cleanup = clean;
+            conditions.push_back(condition);
           }
         }
       }
@@ -556,8 +699,21 @@ bool EvaluateOptions::Check(std::string* why) const {
     std::sort(list.begin(), list.end());
     return std::adjacent_find(list.begin(), list.end()) != list.end();
   };
-  if (meshes_dir.empty()) {
-    if (num_subjects < 1) return fail("--subjects: must be >= 1");
+  if (via_silhouettes && meshes_dir.empty()) {
+    return fail("--via-silhouettes: only with --meshes (generated subjects are always seen "
+                "through views)");
+  }
+  if (orientations.empty()) return fail("--orientations: no orientation");
+  for (const std::string& o : orientations) {
+    try {
+      FindOrientation(o);
+    } catch (const std::invalid_argument& error) {
+      return fail(error.what());
+    }
+  }
+  if (duplicates(orientations)) return fail("--orientations: an orientation is repeated");
+  if (meshes_dir.empty() && num_subjects < 1) return fail("--subjects: must be >= 1");
+  if (meshes_dir.empty() || via_silhouettes) {
     if (views.empty()) return fail("--views: no view count");
     for (const int v : views) {
       if (v < 2 || v > 64) {
@@ -774,7 +930,11 @@ EvaluationReport RunEvaluation(const EvaluateOptions& options, const std::string
       tick(num_conditions, false);
       return;
     }
-    // Silhouettes, cached across the conditions that share them.
+    // The subject turned to the condition's orientation, and silhouettes,
+    // cached across the conditions that share them (conditions are ordered
+    // by orientation first).
+    std::string oriented_as;
+    Subject oriented;
     int cached_views = -1;
     std::string cached_noise;
     CameraSet cameras;
@@ -790,30 +950,45 @@ EvaluationReport RunEvaluation(const EvaluateOptions& options, const std::string
       frame.kind = subject.kind;
       frame.condition = c;
       frame.true_volume = subject.true_volume;
-      const LabelOptions label_options = [&]() {
-        LabelOptions o = condition.Apply(base);
-        if (mesh_input) {
-          o.up = subject.truth.up;
-          o.mesh_prep.repair = true;
-        }
-        return o;
-      }();
       std::optional<LabelResult> result;
       std::string error;
+      if (condition.orientation != oriented_as) {
+        oriented = subject;
+        try {
+          OrientedSubject turned =
+              OrientSubject(subject.mesh, subject.truth, condition.orientation);
+          oriented.mesh = std::move(turned.mesh);
+          oriented.truth = std::move(turned.truth);
+          oriented_as = condition.orientation;
+        } catch (const std::exception& e) {
+          oriented_as.clear();
+          error = e.what();
+        }
+        cached_views = -1;
+        cached_noise.clear();
+      }
+      // Mesh input as `label-mesh MESH` with no options: no up (estimated),
+      // the default preparation; the views' camera set has no up either.
+      const LabelOptions label_options = condition.Apply(base);
       try {
-        if (mesh_input) {
-          result = LabelMesh(subject.mesh, meshes[s].mesh_path, label_options);
+        if (!error.empty()) throw std::invalid_argument(error);
+        if (mesh_input && condition.views == 0) {
+          result = LabelMesh(oriented.mesh, meshes[s].mesh_path, label_options);
         } else {
           if (condition.views != cached_views) {
-            cameras = RingFor(condition.views, subject.truth.height, options.width,
-                              options.height);
-            clean = RenderSilhouettes(subject.mesh, cameras, render);
+            cameras = mesh_input ? RingAroundMesh(oriented.mesh, Eigen::Vector3d::UnitY(),
+                                                  condition.views, options.width,
+                                                  options.height)
+                                 : RingFor(condition.views, oriented.truth.height,
+                                           options.width, options.height);
+            if (mesh_input || options.estimate_up) cameras.up.reset();
+            clean = RenderSilhouettes(oriented.mesh, cameras, render);
             cached_views = condition.views;
             cached_noise.clear();
           }
           if (condition.noise != cached_noise) {
             set.cameras = cameras;
-            set.camera_file = subject.name;
+            set.camera_file = mesh_input ? meshes[s].mesh_path : subject.name;
             set.masks = clean;
             const SilhouetteNoiseOptions noise = NoiseLevel(condition.noise, frame.seed);
             if (!noise.IsNoiseFree()) {
@@ -823,14 +998,16 @@ EvaluationReport RunEvaluation(const EvaluateOptions& options, const std::string
             }
             cached_noise = condition.noise;
           }
-          result = LabelSilhouettes(set, subject.name + " " + condition.Name(), label_options);
+          result = LabelSilhouettes(
+              set, (mesh_input ? meshes[s].mesh_path : subject.name) + " " + condition.Name(),
+              label_options);
         }
       } catch (const std::exception& e) {
         result.reset();
         error = e.what();
       }
-      Finish(subject.truth, subject.true_genus, result ? &*result : nullptr, error, options.rule,
-             options.tolerance_fraction, &frame);
+      Finish(oriented.truth, subject.true_genus, result ? &*result : nullptr, error,
+             options.rule, options.tolerance_fraction, &frame);
       const bool frame_failed = frame.failure != FailureClass::kNone;
       if (frame_failed) {
         const Severity severity = SeverityOf(frame);
@@ -838,12 +1015,12 @@ EvaluationReport RunEvaluation(const EvaluateOptions& options, const std::string
           KeptFrame kept;
           kept.frame = static_cast<int>(&frame - frames.data());
           kept.severity = severity;
-          if (mesh_input) {
+          if (mesh_input && condition.views == 0 && oriented.mesh.NumVertices() > 0) {
             SilhouetteSet views;
-            views.cameras = RingAroundMesh(subject.mesh, subject.truth.up, 8);
-            views.masks = RenderSilhouettes(subject.mesh, views.cameras, render);
+            views.cameras = RingAroundMesh(oriented.mesh, oriented.truth.up, 8);
+            views.masks = RenderSilhouettes(oriented.mesh, views.cameras, render);
             kept.views = ViewsOf(views);
-          } else {
+          } else if (!set.masks.empty()) {
             kept.views = ViewsOf(set);
           }
           kept.result = std::move(result);
@@ -970,9 +1147,11 @@ std::vector<ConditionSummary> SummarizeConditions(const EvaluationReport& report
 std::string EvaluationCsv(const EvaluationReport& report) {
   const std::vector<std::string> stages = StageNames(report.frames);
   std::ostringstream out;
-  out << "subject,seed,kind,height,condition,views,noise,resolution,mode,cost,cleanup,"
-         "labelled,success,side_correct,num_correct,num_side_correct,failure,"
-         "hull_volume_ratio,hull_genus,true_genus,leaves,parts_without_leaf,tree_vertices,loops_broken,facing_error_deg,relative_cost,relative_margin,hull_surface_offset,contact_leaves";
+  out << "subject,seed,kind,height,condition,orientation,views,noise,resolution,mode,cost,"
+         "cleanup,labelled,success,side_correct,num_correct,num_side_correct,failure,"
+         "hull_volume_ratio,hull_genus,true_genus,leaves,parts_without_leaf,tree_vertices,"
+         "loops_broken,facing_error_deg,relative_cost,relative_margin,hull_surface_offset,"
+         "contact_leaves,up_source,up_error_deg,preparation";
   for (const std::string& name : ScoredExtremities()) {
     out << "," << name << "_correct," << name << "_side_correct," << name << "_nearest," << name
         << "_error," << name << "_type_error";
@@ -984,7 +1163,7 @@ std::string EvaluationCsv(const EvaluationReport& report) {
     const FrameScore& score = frame.facts.score;
     out << CsvField(frame.subject) << "," << (report.options.meshes_dir.empty() ? std::to_string(frame.seed) : "")
         << "," << CsvField(frame.kind) << "," << CsvNumber(frame.height) << "," << c.Name() << ","
-        << c.views << "," << c.noise << "," << c.resolution << "," << ToString(c.mode) << ","
+        << c.orientation << "," << c.views << "," << c.noise << "," << c.resolution << "," << ToString(c.mode) << ","
         << ToString(c.cost) << "," << (c.cleanup ? "on" : "off") << "," << frame.labelled << ","
         << score.success << "," << score.side_correct << "," << score.num_correct << ","
         << score.num_side_correct << "," << ToString(frame.failure) << ","
@@ -995,7 +1174,9 @@ std::string EvaluationCsv(const EvaluationReport& report) {
         << Join(frame.facts.parts_without_leaf, " ") << "," << frame.tree_vertices << ","
         << frame.loops_broken << "," << CsvNumber(frame.facing_error_deg, 4) << ","
         << CsvNumber(frame.relative_cost, 4) << "," << CsvNumber(frame.relative_margin, 4) << ","
-        << frame.hull_surface_offset << "," << frame.contact_leaves;
+        << frame.hull_surface_offset << "," << frame.contact_leaves << ","
+        << CsvField(frame.up_source) << "," << CsvNumber(frame.up_error_deg, 4) << ","
+        << CsvField(frame.preparation);
     for (const std::string& name : ScoredExtremities()) {
       const ExtremityScore* e = score.Find(name);
       if (!e) {
@@ -1011,10 +1192,111 @@ std::string EvaluationCsv(const EvaluationReport& report) {
   return out.str();
 }
 
+namespace {
+
+// One cell of the per-case table: "ok", "side", or the failure class with
+// the extremities correct ("(threw)" when the pipeline did).
+std::string CaseCell(const EvaluationFrame& frame) {
+  if (frame.facts.score.side_correct) return "ok";
+  if (frame.failure == FailureClass::kSide) return "side";
+  return ToString(frame.failure) + " " + std::to_string(frame.facts.score.num_correct) + "/5" +
+         (frame.labelled ? "" : " (threw)");
+}
+
+// Subject by orientation, one table per condition but the orientation
+// (the mesh itself; each set of views), then the errors.
+std::string PerCaseTables(const EvaluationReport& report) {
+  std::vector<std::string> inputs;
+  for (const EvaluationCondition& c : report.conditions) {
+    if (std::find(inputs.begin(), inputs.end(), InputLabel(c)) == inputs.end()) {
+      inputs.push_back(InputLabel(c));
+    }
+  }
+  std::vector<std::string> subjects;
+  for (const EvaluationFrame& frame : report.frames) {
+    if (std::find(subjects.begin(), subjects.end(), frame.subject) == subjects.end()) {
+      subjects.push_back(frame.subject);
+    }
+  }
+  const std::vector<std::string>& orientations = report.options.orientations;
+  // (input, subject, orientation) -> frame.
+  std::map<std::tuple<std::string, std::string, std::string>, const EvaluationFrame*> at;
+  for (const EvaluationFrame& frame : report.frames) {
+    const EvaluationCondition& c = report.conditions.at(frame.condition);
+    at[{InputLabel(c), frame.subject, c.orientation}] = &frame;
+  }
+  std::ostringstream out;
+  out << "## Per case\n\n"
+         "Each subject in each orientation: **ok** (side-correct), **side** (every extremity "
+         "right but left and right exchanged), or the failure's stage with the extremities "
+         "correct of 5 (`(threw)`: the pipeline stopped with an error, listed below).\n\n";
+  for (const std::string& input : inputs) {
+    if (inputs.size() > 1) out << "### " << input << "\n\n";
+    out << "| subject |";
+    for (const std::string& o : orientations) out << " " << o << " |";
+    out << " ok |\n|---|";
+    for (size_t i = 0; i <= orientations.size(); ++i) out << "---|";
+    out << "\n";
+    std::vector<int> ok_by_orientation(orientations.size(), 0);
+    std::vector<int> n_by_orientation(orientations.size(), 0);
+    for (const std::string& subject : subjects) {
+      out << "| " << subject << " |";
+      int ok = 0, n = 0;
+      for (size_t i = 0; i < orientations.size(); ++i) {
+        const auto found = at.find({input, subject, orientations[i]});
+        if (found == at.end()) {
+          out << " - |";
+          continue;
+        }
+        const EvaluationFrame& frame = *found->second;
+        out << " " << CaseCell(frame) << " |";
+        ++n;
+        ++n_by_orientation[i];
+        ok += frame.facts.score.side_correct;
+        ok_by_orientation[i] += frame.facts.score.side_correct;
+      }
+      out << " " << ok << "/" << n << " |\n";
+    }
+    out << "| **side-correct** |";
+    int ok = 0, n = 0;
+    for (size_t i = 0; i < orientations.size(); ++i) {
+      out << " " << ok_by_orientation[i] << "/" << n_by_orientation[i] << " |";
+      ok += ok_by_orientation[i];
+      n += n_by_orientation[i];
+    }
+    out << " **" << ok << "/" << n << " (" << Percent(ok, n) << ")** |\n\n";
+  }
+  // Errors, each message once per subject with the cases it stopped.
+  std::vector<std::pair<std::string, std::vector<std::string>>> errors;
+  for (const EvaluationFrame& frame : report.frames) {
+    if (frame.labelled) continue;
+    const EvaluationCondition& c = report.conditions.at(frame.condition);
+    const std::string key = frame.subject + ": " + frame.error;
+    auto found = std::find_if(errors.begin(), errors.end(),
+                              [&](const auto& e) { return e.first == key; });
+    if (found == errors.end()) {
+      errors.push_back({key, {}});
+      found = errors.end() - 1;
+    }
+    found->second.push_back(c.orientation + (inputs.size() > 1 ? " (" + InputLabel(c) + ")" : ""));
+  }
+  if (!errors.empty()) {
+    out << "Errors:\n\n";
+    for (const auto& [message, cases] : errors) {
+      out << "- " << message << " [" << Join(cases, ", ") << "]\n";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace
+
 std::string EvaluationMarkdown(const EvaluationReport& report) {
   const std::vector<ConditionSummary> summaries = SummarizeConditions(report);
   const EvaluateOptions& o = report.options;
   const bool mesh_input = !o.meshes_dir.empty();
+  const bool oriented = Oriented(o);
   std::vector<std::string> stages;
   for (const ConditionSummary& s : summaries) {
     for (const auto& [stage, ms] : s.median_stage_ms) {
@@ -1030,8 +1312,19 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
     if (subjects.insert(frame.subject).second) ++kinds[frame.kind];
   }
   if (mesh_input) {
+    const MeshPrepOptions& prep = o.label.mesh_prep;
     out << subjects.size() << " meshes with ground truth under `" << o.meshes_dir
-        << "`, labelled by `LabelMesh` (repair on, up from the ground truth)";
+        << "`, labelled as `label-mesh MESH` with no options: up "
+        << (o.label.up ? "given" : "estimated (not given)") << ", repair "
+        << (prep.repair ? "on (a mesh failing the skeleton's preconditions is rebuilt)"
+                        : "off (a mesh failing the skeleton's preconditions is refused)")
+        << ", reduced above " << prep.target_vertices << " vertices, refined below "
+        << prep.min_vertices;
+    if (o.via_silhouettes) {
+      out << "; and through views rendered around each (`label-mesh --via-silhouettes`: a ring "
+             "at 30 degrees elevation about world +Y, "
+          << o.width << "x" << o.height << ", the camera set's up left out)";
+    }
   } else {
     out << subjects.size() << " generated subjects (seeds " << o.seed << " to "
         << o.seed + static_cast<uint32_t>(o.num_subjects) - 1 << ", random poses, "
@@ -1064,6 +1357,29 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
           << " frames)";
     }
   }
+  if (oriented) {
+    out << "; each turned to " << o.orientations.size()
+        << " orientation(s) (listed below), mesh and ground truth together about the mesh's "
+           "bounding-box centre";
+    if (!mesh_input) {
+      out << (o.estimate_up ? ", the camera set's up left out" : ", the camera set's up +Y");
+    }
+  }
+  {
+    // How the pipeline came by its up.
+    std::map<std::string, int> sources;
+    for (const EvaluationFrame& frame : report.frames) {
+      if (frame.labelled) ++sources[frame.up_source.empty() ? "-" : frame.up_source];
+    }
+    out << "; up as the pipeline took it:";
+    bool first = true;
+    for (const auto& [source, count] : sources) {
+      out << (first ? " " : ", ") << source << " " << count;
+      first = false;
+    }
+    if (sources.empty()) out << " -";
+    out << " frame(s)";
+  }
   out << "; " << report.conditions.size() << " condition(s), " << report.frames.size()
       << " frames in " << Fixed(report.wall_s, 1) << " s on " << report.num_workers
       << " worker thread(s) (one pipeline thread each; load average " << Fixed(report.load_before, 1)
@@ -1073,6 +1389,14 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
       << Fixed(o.tolerance_fraction, 2)
       << " of the height of the right type of part, the two hands and the two feet on "
          "different parts); **side-correct** when left and right are right too.\n\n";
+  if (oriented) {
+    out << "Orientations (for a subject standing with up +Y, facing +Z, its left +X; in its own "
+           "frame otherwise):\n\n";
+    for (const std::string& name : o.orientations) {
+      out << "- **" << name << "**: " << FindOrientation(name).description << "\n";
+    }
+    out << "\n";
+  }
   if (!report.skipped.empty()) {
     out << "Skipped (not generated or not readable): ";
     for (size_t i = 0; i < report.skipped.size(); ++i) out << (i ? "; " : "") << report.skipped[i];
@@ -1087,7 +1411,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
   for (size_t i = 0; i < stages.size(); ++i) out << "---|";
   out << "---|\n";
   for (const ConditionSummary& s : summaries) {
-    out << "| " << ConditionLabel(s.condition) << " | " << s.num_frames << " | **"
+    out << "| " << ConditionLabel(s.condition, oriented) << " | " << s.num_frames << " | **"
         << Percent(s.num_success, s.num_frames) << "** | " << Percent(s.num_side_correct, s.num_frames)
         << " | " << Fixed(s.scores.mean_error, 3) << " / " << Fixed(s.scores.p95_error, 3) << " | "
         << Fixed(s.scores.mean_type_error, 3) << " / " << Fixed(s.scores.p95_type_error, 3) << " |";
@@ -1102,6 +1426,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
   }
   out << "\nTimes are per frame on one thread while " << report.num_workers
       << " frames run at once; errors are over the extremities found.\n\n";
+  if (mesh_input) out << PerCaseTables(report);
 
   out << "## Failures by stage\n\n"
          "Each frame that is not side-correct is given a stage: **side** when every extremity "
@@ -1122,7 +1447,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
     const ConditionSummary& s = summaries[c];
     int num_failed = 0;
     for (const auto& [failure, count] : s.failures) num_failed += count;
-    out << "| " << ConditionLabel(s.condition) << " | " << num_failed;
+    out << "| " << ConditionLabel(s.condition, oriented) << " | " << num_failed;
     for (const auto& [failure, count] : s.failures) out << " | " << count;
     out << " | " << s.num_frames - s.num_labelled << " | " << s.num_poor_fit << " ("
         << s.num_poor_fit_failed << ") | " << s.num_grounded << " (" << s.num_grounded_failed
@@ -1172,7 +1497,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
         without_ok += frame.facts.score.side_correct;
       }
     }
-    out << "| " << ConditionLabel(report.conditions[c]) << " | " << with << " of "
+    out << "| " << ConditionLabel(report.conditions[c], oriented) << " | " << with << " of "
         << with + without << " | " << Percent(with_ok, with) << " | "
         << Percent(without_ok, without) << " |\n";
   }
@@ -1184,7 +1509,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
     for (size_t i = 0; i < kinds.size(); ++i) out << "---|";
     out << "\n";
     for (size_t c = 0; c < report.conditions.size(); ++c) {
-      out << "| " << ConditionLabel(report.conditions[c]) << " |";
+      out << "| " << ConditionLabel(report.conditions[c], oriented) << " |";
       for (const auto& [kind, count] : kinds) {
         int n = 0, ok = 0, side = 0;
         for (const EvaluationFrame& frame : report.frames) {
@@ -1207,7 +1532,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
   for (size_t i = 0; i < ScoredExtremities().size(); ++i) out << "---|";
   out << "\n";
   for (const ConditionSummary& s : summaries) {
-    out << "| " << ConditionLabel(s.condition) << " |";
+    out << "| " << ConditionLabel(s.condition, oriented) << " |";
     for (const ExtremitySummary& e : s.scores.extremities) {
       out << " " << Fixed(100 * e.correct_rate, 1) << "% / " << Fixed(100 * e.side_correct_rate, 1)
           << "%, " << Fixed(e.mean_type_error, 3) << " / " << Fixed(e.p95_type_error, 3) << " |";
@@ -1218,7 +1543,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
   out << "\n## Hull volume over the true volume, frames that succeed\n\n"
          "| condition | min | p5 | median | p95 | max |\n|---|---|---|---|---|---|\n";
   for (const ConditionSummary& s : summaries) {
-    out << "| " << ConditionLabel(s.condition) << " | " << Fixed(s.hull_ratio_min, 3) << " | "
+    out << "| " << ConditionLabel(s.condition, oriented) << " | " << Fixed(s.hull_ratio_min, 3) << " | "
         << Fixed(s.hull_ratio_p05, 3) << " | " << Fixed(s.hull_ratio_median, 3) << " | "
         << Fixed(s.hull_ratio_p95, 3) << " | " << Fixed(s.hull_ratio_max, 3) << " |\n";
   }
@@ -1234,7 +1559,7 @@ std::string EvaluationMarkdown(const EvaluationReport& report) {
       std::string what = f.labelled ? DescribeFrame(f) : "error: " + f.error;
       std::replace(what.begin(), what.end(), '|', '/');
       out << "| " << i + 1 << " | " << f.subject << " | " << f.kind << " | "
-          << ConditionLabel(report.conditions[f.condition]) << " | " << ToString(f.failure)
+          << ConditionLabel(report.conditions[f.condition], oriented) << " | " << ToString(f.failure)
           << " | " << (f.facts.num_leaves >= 0 ? std::to_string(f.facts.num_leaves) : "-")
           << (f.facts.parts_without_leaf.empty()
                   ? ""
@@ -1276,7 +1601,20 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
     options["noisy_uncovered"] = o.label.hull.noisy_uncovered;
   } else {
     options["meshes"] = o.meshes_dir;
+    options["up"] = o.label.up ? "given" : "estimated";
+    options["repair"] = o.label.mesh_prep.repair;
+    options["target_vertices"] = o.label.mesh_prep.target_vertices;
+    options["min_vertices"] = o.label.mesh_prep.min_vertices;
+    options["via_silhouettes"] = o.via_silhouettes;
+    if (o.via_silhouettes) {
+      options["views"] = o.views;
+      options["noise"] = o.noise;
+      options["resolutions"] = o.resolutions;
+      options["image_size"] = {o.width, o.height};
+    }
   }
+  options["orientations"] = o.orientations;
+  if (o.meshes_dir.empty()) options["estimate_up"] = o.estimate_up;
   std::vector<std::string> modes, costs, cleanup;
   for (const AlignmentMode m : o.modes) modes.push_back(ToString(m));
   for (const CostFunction c : o.costs) costs.push_back(ToString(c));
@@ -1299,6 +1637,7 @@ nlohmann::ordered_json ReportJson(const EvaluationReport& report) {
   for (const ConditionSummary& s : SummarizeConditions(report)) {
     nlohmann::ordered_json c;
     c["name"] = s.condition.Name();
+    c["orientation"] = s.condition.orientation;
     c["views"] = s.condition.views;
     c["noise"] = s.condition.noise;
     c["resolution"] = s.condition.resolution;
@@ -1496,7 +1835,7 @@ void WriteStagePlot(const EvaluationReport& report, const std::vector<ConditionS
   int y = top + 10;
   for (size_t b = 0; b < summaries.size(); ++b) {
     std::string label = VaryingLabel(summaries[b].condition, report.conditions, "");
-    if (label.empty()) label = ConditionLabel(summaries[b].condition);
+    if (label.empty()) label = ConditionLabel(summaries[b].condition, Oriented(report.options));
     label += ": total " + Fixed(summaries[b].median_total_ms, 0) + " ms";
     const cv::Size size = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, nullptr);
     const int x = left + plot_w - size.width - 30;
@@ -1527,7 +1866,7 @@ void WriteGallery(const EvaluationReport& report, const std::string& path) {
     cv::Mat tile(caption_h + scaled.rows, tile_w, CV_8UC3, cv::Scalar(255, 255, 255));
     scaled.copyTo(tile(cv::Rect(0, caption_h, scaled.cols, scaled.rows)));
     const std::string line1 = std::to_string(i + 1) + ". " + f.subject + " (" + f.kind + "), " +
-                              ConditionLabel(report.conditions[f.condition]);
+                              ConditionLabel(report.conditions[f.condition], Oriented(report.options));
     std::string line2 = "failure: " + ToString(f.failure) + ", genus " +
                         (f.facts.hull_genus >= 0 ? std::to_string(f.facts.hull_genus) : "-") +
                         " (true " +

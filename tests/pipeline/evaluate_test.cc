@@ -6,14 +6,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "poseinit/visualhull/mesh_io.h"
@@ -513,6 +517,300 @@ TEST(EvaluateTest, MeshFolder) {
   const std::vector<std::vector<std::string>> rows = ParseCsv(EvaluationCsv(report));
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].size(), rows[1].size());
+}
+
+
+// ---------------------------------------------------------------------------
+// Orientations.
+
+// The rotation's action on the axes, from the orientations' definitions in
+// the issue (not from the matrices under test).
+TEST(EvaluateOrientationTest, EightProperRotationsAsNamed) {
+  std::vector<std::string> names;
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    names.push_back(o.name);
+    const Eigen::Matrix3d& r = o.rotation;
+    EXPECT_TRUE((r.transpose() * r).isIdentity(1e-12)) << o.name;
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-12) << o.name;
+    EXPECT_FALSE(o.description.empty()) << o.name;
+    EXPECT_EQ(&FindOrientation(o.name), &o);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"given", "zup", "upside-down", "yaw90", "yaw180",
+                                             "yaw270", "tilt30", "lying"}));
+  EXPECT_EQ(OrientationNames(), "given,zup,upside-down,yaw90,yaw180,yaw270,tilt30,lying");
+  const Vector3d x = Vector3d::UnitX(), y = Vector3d::UnitY(), z = Vector3d::UnitZ();
+  const auto r = [](const std::string& name) { return FindOrientation(name).rotation; };
+  EXPECT_TRUE(r("given").isIdentity(0));
+  // Blender's default export: the mesh's +Y becomes +Z.
+  EXPECT_TRUE((r("zup") * y).isApprox(z, 1e-12));
+  EXPECT_NEAR((r("upside-down") * y).dot(y), -1.0, 1e-12);
+  for (const auto& [name, facing] : std::vector<std::pair<std::string, Vector3d>>{
+           {"yaw90", x}, {"yaw180", -z}, {"yaw270", -x}}) {
+    EXPECT_TRUE((r(name) * y).isApprox(y, 1e-12)) << name << ": turned about up";
+    EXPECT_TRUE((r(name) * z).isApprox(facing, 1e-12)) << name;
+  }
+  // Tilted 30 degrees about a horizontal axis: up 30 degrees off +Y.
+  const Vector3d tilted = r("tilt30") * y;
+  EXPECT_NEAR(std::acos(tilted.dot(y)) * 180 / M_PI, 30.0, 1e-9);
+  EXPECT_NEAR((r("tilt30") * x - x).norm(), 0.0, 1e-12) << "about the left-right axis";
+  // Lying on its back: up horizontal, the face towards the sky.
+  EXPECT_NEAR((r("lying") * y).dot(y), 0.0, 1e-12);
+  EXPECT_TRUE((r("lying") * z).isApprox(y, 1e-12));
+
+  ExpectInvalidArgument([] { FindOrientation("sideways"); },
+                        "--orientations: unknown orientation 'sideways' (given, zup,");
+}
+
+// A generated subject's mesh and truth turn together: the head stays at the
+// mesh's top as given and goes to its bottom upside-down; every distance
+// between a truth point and a mesh vertex is kept; the frame stays
+// right-handed; scoring turned labels against the turned truth is scoring
+// the originals.
+TEST(EvaluateOrientationTest, MeshAndTruthTurnTogether) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("standing"), BodyShape());
+  const GroundTruth truth = TruthOfSubject(human);
+  const TriangleMesh& mesh = human.mesh;
+  const Vector3d y = Vector3d::UnitY();
+  const auto extent = [](const TriangleMesh& m, const Vector3d& axis) {
+    double lo = 1e300, hi = -1e300;
+    for (Eigen::Index i = 0; i < m.vertices.rows(); ++i) {
+      const double h = m.vertices.row(i).dot(axis);
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+    }
+    return std::make_pair(lo, hi);
+  };
+  {
+    const OrientedSubject given = OrientSubject(mesh, truth, "given");
+    EXPECT_TRUE(given.mesh.vertices == mesh.vertices);  // bit for bit
+    const auto [lo, hi] = extent(given.mesh, y);
+    EXPECT_NEAR(given.truth.Find("head")->tip.dot(y), hi, 0.03 * truth.height) << "at the top";
+  }
+  {
+    const OrientedSubject down = OrientSubject(mesh, truth, "upside-down");
+    const auto [lo, hi] = extent(down.mesh, y);
+    const Vector3d tip = down.truth.Find("head")->tip;
+    EXPECT_NEAR(tip.dot(y), lo, 0.03 * truth.height) << "at the bottom";
+    for (const std::string foot : {"left_foot", "right_foot"}) {
+      EXPECT_GT(down.truth.Find(foot)->base.dot(y), lo + 0.8 * (hi - lo)) << foot << " on top";
+    }
+    EXPECT_NEAR(down.truth.up.dot(y), -1.0, 1e-12);
+  }
+  // Z-up: the head at the largest z; lying: at the least z, the face up.
+  {
+    const OrientedSubject zup = OrientSubject(mesh, truth, "zup");
+    EXPECT_NEAR(zup.truth.Find("head")->tip.z(), extent(zup.mesh, Vector3d::UnitZ()).second,
+                0.03 * truth.height);
+    const OrientedSubject lying = OrientSubject(mesh, truth, "lying");
+    EXPECT_NEAR(lying.truth.Find("head")->tip.z(), extent(lying.mesh, Vector3d::UnitZ()).first,
+                0.03 * truth.height);
+    EXPECT_NEAR(lying.truth.facing.dot(y), 1.0, 1e-12);
+  }
+  // Perturbed "labels": each tip moved 3 cm along x, with the hands
+  // exchanged, so that the score has errors and a side failure to keep.
+  std::map<std::string, PredictedPoint> labels;
+  for (const TruePart& part : truth.parts) {
+    std::string name = part.name;
+    if (name == "left_hand") name = "right_hand";
+    else if (name == "right_hand") name = "left_hand";
+    labels[name] = {true, part.tip + Vector3d(0.03, 0, 0)};
+  }
+  const FrameScore original = ScoreFrame(truth, labels);
+  ASSERT_TRUE(original.success);
+  ASSERT_FALSE(original.side_correct);
+  const std::vector<int> sample = {0, 7, mesh.NumVertices() / 2, mesh.NumVertices() - 1};
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    const OrientedSubject turned = OrientSubject(mesh, truth, o.name);
+    ASSERT_EQ(turned.mesh.NumVertices(), mesh.NumVertices()) << o.name;
+    EXPECT_TRUE(turned.mesh.faces == mesh.faces) << o.name;
+    EXPECT_EQ(turned.truth.height, truth.height) << o.name;
+    EXPECT_NEAR(turned.rotation.determinant(), 1.0, 1e-12) << o.name;
+    // A right-handed frame stays right-handed: left = up x facing.
+    EXPECT_TRUE(turned.truth.left.isApprox(turned.truth.up.cross(turned.truth.facing), 1e-9))
+        << o.name;
+    // Rigid: truth points keep their distances to the mesh's vertices.
+    for (size_t p = 0; p < truth.parts.size(); ++p) {
+      for (const int v : sample) {
+        const Vector3d a = mesh.vertices.row(v).transpose();
+        const Vector3d b = turned.mesh.vertices.row(v).transpose();
+        EXPECT_NEAR((turned.truth.parts[p].tip - b).norm(), (truth.parts[p].tip - a).norm(),
+                    1e-9)
+            << o.name << " " << truth.parts[p].name;
+        EXPECT_NEAR((turned.truth.parts[p].base - b).norm(), (truth.parts[p].base - a).norm(),
+                    1e-9)
+            << o.name << " " << truth.parts[p].name;
+      }
+    }
+    // The up of the truth points from the feet to the head as before.
+    const Vector3d feet = 0.5 * (turned.truth.Find("left_foot")->tip +
+                                 turned.truth.Find("right_foot")->tip);
+    EXPECT_GT((turned.truth.Find("head")->tip - feet).normalized().dot(turned.truth.up), 0.9)
+        << o.name;
+    // The same score for the labels turned as the mesh was.
+    std::map<std::string, PredictedPoint> moved;
+    for (const auto& [name, point] : labels) {
+      moved[name] = {true, turned.centre + turned.rotation * (point.position - turned.centre)};
+    }
+    const FrameScore score = ScoreFrame(turned.truth, moved);
+    EXPECT_EQ(score.success, original.success) << o.name;
+    EXPECT_EQ(score.side_correct, original.side_correct) << o.name;
+    for (size_t e = 0; e < score.extremities.size(); ++e) {
+      EXPECT_NEAR(score.extremities[e].error, original.extremities[e].error, 1e-9) << o.name;
+      EXPECT_EQ(score.extremities[e].nearest_part, original.extremities[e].nearest_part);
+    }
+  }
+  TriangleMesh empty;
+  ExpectInvalidArgument([&] { OrientSubject(empty, truth, "zup"); }, "empty mesh");
+  ExpectInvalidArgument([&] { OrientSubject(mesh, truth, "twisted"); }, "'twisted'");
+}
+
+// A subject in another frame (Z up, facing -Y, as Blender has it) is
+// turned in its own frame: upside-down puts its head down along its up,
+// lying puts its face towards its up.
+TEST(EvaluateOrientationTest, RotationInTheSubjectsOwnFrame) {
+  GroundTruth truth = StickFigure();
+  truth.up = Vector3d::UnitZ();
+  truth.facing = -Vector3d::UnitY();
+  truth.left = truth.up.cross(truth.facing);
+  EXPECT_TRUE(OrientationRotation("given", truth).isIdentity(1e-12));
+  for (const SubjectOrientation& o : SubjectOrientations()) {
+    const Eigen::Matrix3d r = OrientationRotation(o.name, truth);
+    EXPECT_TRUE((r.transpose() * r).isIdentity(1e-12)) << o.name;
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-12) << o.name;
+  }
+  EXPECT_NEAR((OrientationRotation("upside-down", truth) * truth.up).dot(truth.up), -1, 1e-12);
+  EXPECT_TRUE((OrientationRotation("lying", truth) * truth.facing).isApprox(truth.up, 1e-12));
+  EXPECT_TRUE((OrientationRotation("yaw90", truth) * truth.up).isApprox(truth.up, 1e-12));
+  EXPECT_TRUE(
+      (OrientationRotation("yaw90", truth) * truth.facing).isApprox(truth.left, 1e-12));
+  // The shared data's frame: the rotations as listed.
+  EXPECT_TRUE(OrientationRotation("tilt30", StickFigure())
+                  .isApprox(FindOrientation("tilt30").rotation, 1e-15));
+  GroundTruth bad = truth;
+  bad.facing = truth.up;
+  ExpectInvalidArgument([&] { OrientationRotation("zup", bad); }, "parallel");
+  bad.up = Vector3d::Zero();
+  ExpectInvalidArgument([&] { OrientationRotation("zup", bad); }, "up is zero");
+}
+
+TEST(EvaluateOrientationTest, GridAndOptions) {
+  EvaluateOptions options;
+  options.meshes_dir = "/somewhere";
+  options.orientations = {"given", "zup"};
+  options.via_silhouettes = true;
+  const std::vector<EvaluationCondition> conditions = options.Conditions();
+  ASSERT_EQ(conditions.size(), 4u);  // orientation outermost, the mesh before its views
+  EXPECT_EQ(conditions[0].Name(), "mesh_rooted-unrooted_abs_on");
+  EXPECT_EQ(conditions[1].Name(), "v8_none_r128_rooted-unrooted_abs_on");
+  EXPECT_EQ(conditions[2].Name(), "mesh_rooted-unrooted_abs_on_zup");
+  EXPECT_EQ(conditions[3].Name(), "v8_none_r128_rooted-unrooted_abs_on_zup");
+  EXPECT_EQ(conditions[3].orientation, "zup");
+  EXPECT_EQ(conditions[3].views, 8);
+  EXPECT_EQ(conditions[2].views, 0);
+  EXPECT_TRUE(options.Check());
+  options.via_silhouettes = false;
+  EXPECT_EQ(options.Conditions().size(), 2u);
+
+  const auto expect = [](const std::function<void(EvaluateOptions*)>& change,
+                         const std::string& part) {
+    EvaluateOptions options;
+    change(&options);
+    std::string why;
+    EXPECT_FALSE(options.Check(&why)) << part;
+    EXPECT_NE(why.find(part), std::string::npos) << why;
+    ExpectInvalidArgument([&] { RunEvaluation(options, ""); }, part);
+  };
+  expect([](EvaluateOptions* o) { o->orientations = {"given", "sideways"}; },
+         "--orientations: unknown orientation 'sideways'");
+  expect([](EvaluateOptions* o) { o->orientations = {}; }, "--orientations: no orientation");
+  expect([](EvaluateOptions* o) { o->orientations = {"zup", "zup"}; }, "repeated");
+  expect([](EvaluateOptions* o) { o->via_silhouettes = true; }, "--via-silhouettes");
+  expect([](EvaluateOptions* o) {
+    o->meshes_dir = "/somewhere";
+    o->via_silhouettes = true;
+    o->views = {1};
+  }, "--views");
+}
+
+// A mesh in two orientations, directly and through views, twice: the CSV
+// names the orientation, the per-case table has the subject by orientation,
+// the JSON the conditions' orientations, and the runs agree but for times.
+TEST(EvaluateOrientationTest, MeshFolderInOrientations) {
+  TempDir dir("orientations");
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("standing"), BodyShape());
+  GroundTruth truth = TruthOfSubject(human);
+  truth.source = "standing";
+  WriteMesh((dir.path() / "standing.ply").string(), human.mesh);
+  std::ofstream(dir.path() / "standing.ground_truth.json") << GroundTruthToJson(truth);
+  EvaluateOptions options;
+  options.meshes_dir = dir.path().string();
+  options.orientations = {"given", "upside-down"};
+  options.via_silhouettes = true;
+  options.resolutions = {96};
+  options.gallery_size = 0;
+  const EvaluationReport report = RunEvaluation(options, "");
+  ASSERT_EQ(report.frames.size(), 4u);
+  std::vector<std::string> seen;
+  for (const EvaluationFrame& frame : report.frames) {
+    const EvaluationCondition& c = report.conditions[frame.condition];
+    seen.push_back(c.orientation + "/" + std::to_string(c.views));
+    EXPECT_TRUE(frame.labelled) << c.Name() << ": " << frame.error;
+    EXPECT_FALSE(frame.up_source.empty()) << c.Name();
+    // Mesh input: no up given, by option or camera file.
+    EXPECT_NE(frame.up_source, "option") << c.Name();
+    EXPECT_NE(frame.up_source, "camera file") << c.Name();
+    EXPECT_TRUE(std::isfinite(frame.up_error_deg)) << c.Name();
+    EXPECT_EQ(frame.preparation.empty(), c.views > 0) << c.Name();
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{"given/0", "given/8", "upside-down/0",
+                                            "upside-down/8"}));
+  // Standing as given, the whole mesh: right (the truth's up is the default).
+  EXPECT_TRUE(report.frames[0].facts.score.side_correct) << report.frames[0].facts.score.num_correct;
+
+  const std::string csv = EvaluationCsv(report);
+  const std::vector<std::vector<std::string>> rows = ParseCsv(csv);
+  ASSERT_EQ(rows.size(), 5u);
+  std::map<std::string, size_t> column;
+  for (size_t i = 0; i < rows[0].size(); ++i) column[rows[0][i]] = i;
+  for (const std::string name : {"orientation", "up_source", "up_error_deg", "preparation"}) {
+    ASSERT_TRUE(column.count(name)) << name;
+  }
+  EXPECT_EQ(column["orientation"], column["condition"] + 1);
+  EXPECT_EQ(rows[1][column["orientation"]], "given");
+  EXPECT_EQ(rows[3][column["orientation"]], "upside-down");
+  EXPECT_EQ(rows[4][column["condition"]], "v8_none_r96_rooted-unrooted_abs_on_upside-down");
+  for (size_t r = 1; r < rows.size(); ++r) EXPECT_EQ(rows[r].size(), rows[0].size());
+
+  const std::string md = EvaluationMarkdown(report);
+  EXPECT_NE(md.find("with no options: up estimated"), std::string::npos) << md.substr(0, 600);
+  EXPECT_NE(md.find("## Per case"), std::string::npos);
+  EXPECT_NE(md.find("| subject | given | upside-down | ok |"), std::string::npos);
+  EXPECT_NE(md.find("### mesh rooted-unrooted abs cleanup on"), std::string::npos);
+  EXPECT_NE(md.find("### 8 views, noise none, res 96"), std::string::npos);
+  EXPECT_NE(md.find("| standing | ok |"), std::string::npos);
+  EXPECT_NE(md.find("| upside-down: mesh rooted-unrooted abs cleanup on |"), std::string::npos);
+  EXPECT_NE(md.find("- **upside-down**: head down"), std::string::npos);
+
+  WriteEvaluationReport(report, (dir.path() / "out").string());
+  EXPECT_EQ(ReadAll(dir.path() / "out" / "report.csv"), csv);
+  const nlohmann::json json = nlohmann::json::parse(ReadAll(dir.path() / "out" / "report.json"));
+  ASSERT_EQ(json["conditions"].size(), 4u);
+  EXPECT_EQ(json["conditions"][2]["orientation"], "upside-down");
+  EXPECT_EQ(json["options"]["orientations"], (nlohmann::json{"given", "upside-down"}));
+  EXPECT_EQ(json["options"]["up"], "estimated");
+  EXPECT_EQ(json["options"]["via_silhouettes"], true);
+
+  // Again: the same rows but for the times.
+  const EvaluationReport again = RunEvaluation(options, "");
+  const std::vector<std::vector<std::string>> rows_again = ParseCsv(EvaluationCsv(again));
+  ASSERT_EQ(rows_again.size(), rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    for (size_t i = 0; i < rows[0].size(); ++i) {
+      const std::string& name = rows[0][i];
+      if (name.size() > 3 && name.compare(name.size() - 3, 3, "_ms") == 0) continue;
+      EXPECT_EQ(rows_again[r][i], rows[r][i]) << "row " << r << ", " << name;
+    }
+  }
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "poseinit/core/alignment.h"
 #include "poseinit/pipeline/label.h"
 #include "poseinit/pipeline/score.h"
@@ -34,9 +36,77 @@ const std::vector<std::string>& NoiseLevelNames();
 /// Throws std::invalid_argument naming the level when it is unknown.
 SilhouetteNoiseOptions NoiseLevel(const std::string& name, uint32_t seed);
 
+/// One orientation a subject is evaluated in (--orientations): a rotation
+/// of the mesh and its ground truth together, as a user's file might have
+/// it.
+struct SubjectOrientation {
+  /// given, zup, upside-down, yaw90, yaw180, yaw270, tilt30, lying.
+  std::string name;
+  /// What it does to a subject standing with up +Y, facing +Z, its left +X
+  /// (the frame of ../shared/data), one line.
+  std::string description;
+  /// The rotation for such a subject (proper: orthonormal, det +1). For a
+  /// subject in another frame it is applied in that frame
+  /// (OrientationRotation).
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+};
+
+/// The eight orientations, in report order:
+/// - given: as the file has it;
+/// - zup: Blender's default export, the mesh's +Y becomes +Z (and its +Z
+///   becomes -Y): +90 degrees about the subject's left-right axis; read
+///   with +Y up, the subject lies face down, head towards +Z;
+/// - upside-down: head down, still facing +Z (180 degrees about the
+///   front-back axis, so its left goes to -X);
+/// - yaw90, yaw180, yaw270: turned about up (right-handed: yaw90 faces +X);
+/// - tilt30: leaning 30 degrees forward (about the left-right axis);
+/// - lying: on its back, face up (+Y), head towards -Z (-90 degrees about
+///   the left-right axis).
+const std::vector<SubjectOrientation>& SubjectOrientations();
+
+/// The names of SubjectOrientations(), comma separated ("given,zup,...").
+std::string OrientationNames();
+
+/// The orientation called `name`. Throws std::invalid_argument
+/// "--orientations: unknown orientation 'NAME' (given, zup, ...)" for any
+/// other name.
+const SubjectOrientation& FindOrientation(const std::string& name);
+
+/// The world rotation of orientation `name` for a subject whose frame is
+/// `truth`'s: F R F^T, where R is SubjectOrientation::rotation and F the
+/// rotation taking +X, +Y, +Z to the subject's left, up and facing (up as
+/// given, facing made perpendicular to it, left = up x facing). For the
+/// shared data's frame (+X, +Y, +Z) it is R. Throws std::invalid_argument
+/// for an unknown name, or when truth's up is zero or parallel to its
+/// facing.
+Eigen::Matrix3d OrientationRotation(const std::string& name, const GroundTruth& truth);
+
+/// A mesh and its ground truth turned together.
+struct OrientedSubject {
+  TriangleMesh mesh;
+  GroundTruth truth;
+  /// The rotation (OrientationRotation) and the point it turns about: the
+  /// centre of the input mesh's bounding box (metres). A point p goes to
+  /// centre + rotation (p - centre).
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+};
+
+/// Turns `mesh` and `truth` by orientation `name` about the mesh's bounding
+/// box centre: the vertices, the parts' bases and tips as points, up,
+/// facing and left as directions (the height, the names and the faces
+/// unchanged), so that a scoring of the turned labels against the turned
+/// truth is the scoring of the original. Throws std::invalid_argument for
+/// an unknown name or an empty mesh.
+OrientedSubject OrientSubject(const TriangleMesh& mesh, const GroundTruth& truth,
+                              const std::string& name);
+
 /// One cell of the grid of conditions.
 struct EvaluationCondition {
-  /// Cameras of the ring (0 for mesh input).
+  /// A SubjectOrientations() name: how the subject was turned.
+  std::string orientation = "given";
+  /// Cameras of the ring (mesh input: 0 when the mesh is labelled directly,
+  /// the views rendered around it with via_silhouettes).
   int views = 8;
   /// A NoiseLevelNames() level ("-" for mesh input).
   std::string noise = "none";
@@ -48,7 +118,8 @@ struct EvaluationCondition {
   bool cleanup = true;
 
   /// A short name usable in file names: "v8_none_r128_rooted-unrooted_abs_on"
-  /// (mesh input: "mesh_rooted-unrooted_abs_on").
+  /// (mesh input: "mesh_rooted-unrooted_abs_on"), with "_" and the
+  /// orientation appended unless it is "given" ("mesh_rooted-unrooted_abs_on_zup").
   std::string Name() const;
   /// The LabelOptions of this condition: `base` with the resolution, mode,
   /// cost and clean-up set (clean-up off sets both radius factors to 0).
@@ -174,9 +245,25 @@ struct EvaluateOptions {
   std::vector<CostFunction> costs = {CostFunction::kAbs};
   std::vector<bool> cleanup = {true};
   /// Instead of generated subjects: every mesh with a ground-truth file
-  /// under this folder (FindGroundTruthMeshes), labelled by LabelMesh with
-  /// repair on; then views, noise and resolutions are not used.
+  /// under this folder (FindGroundTruthMeshes), labelled by LabelMesh as
+  /// `label-mesh MESH` with no options labels it: no up (the pipeline
+  /// estimates it), `label.mesh_prep` as given (its defaults: label-mesh's);
+  /// then views, noise and resolutions are used only with via_silhouettes.
   std::string meshes_dir;
+  /// Mesh input: also label each mesh through views rendered around it
+  /// (RingAroundMesh with world +Y up, `views` cameras of width x height,
+  /// each `noise` level, each hull resolution) by LabelSilhouettes, with
+  /// the camera set's up left out so that up is estimated. Conditions with
+  /// views > 0.
+  bool via_silhouettes = false;
+  /// The orientations (SubjectOrientations names) each subject is turned
+  /// to, mesh and truth together (OrientSubject); the outermost dimension
+  /// of the grid.
+  std::vector<std::string> orientations = {"given"};
+  /// Generated subjects: leave the ring's up (+Y) out of the camera set, so
+  /// that the pipeline estimates up, as for mesh input (set by
+  /// --orientations). False: the camera set gives +Y up.
+  bool estimate_up = false;
   /// The camera ring for a subject of 1.75 m (MakeRing's defaults: radius
   /// 3 m, cameras 1.2 m high, looking at 0.9 m, 60 degrees, 640 x 480);
   /// scaled with the subject's height, so every subject fills the images
@@ -197,9 +284,10 @@ struct EvaluateOptions {
   /// The pipeline's other options (num_threads is overridden with 1).
   LabelOptions label;
 
-  /// The grid's conditions, in order (views, noise, resolution, mode, cost,
-  /// clean-up; the last varies fastest); for mesh input only modes, costs
-  /// and clean-up.
+  /// The grid's conditions, in order (orientation, views, noise,
+  /// resolution, mode, cost, clean-up; the last varies fastest); for mesh
+  /// input views 0 (the mesh itself; and with via_silhouettes each of
+  /// `views` with the noise levels and resolutions after it).
   std::vector<EvaluationCondition> Conditions() const;
   /// True when the options are usable; otherwise false with the option
   /// named ("--views: 1 is below 2") in `*why` (if not null).
@@ -236,6 +324,14 @@ struct EvaluationFrame {
   /// the true one, both made horizontal, degrees (NaN when not labelled):
   /// over 90, left and right come out exchanged.
   double facing_error_deg = std::numeric_limits<double>::quiet_NaN();
+  /// The up the pipeline used (SubjectInfo::up_source: "estimated",
+  /// "camera file", "option", "default"; empty when not labelled) and its
+  /// angle to the true up, degrees (NaN when not labelled).
+  std::string up_source;
+  double up_error_deg = std::numeric_limits<double>::quiet_NaN();
+  /// Mesh input labelled directly: what preparation did, "repaired",
+  /// "reduced", "refined" (space separated) or "as is"; empty otherwise.
+  std::string preparation;
   /// The offset of the hull's surface, voxels (LabelResult; 0 for meshes).
   double hull_surface_offset = 0.0;
   /// Leaves of the chosen tree at the shape's ground contacts, the feet of
@@ -344,11 +440,12 @@ EvaluationReport RunEvaluation(
 std::vector<ConditionSummary> SummarizeConditions(const EvaluationReport& report);
 
 /// report.csv: a header and one row per frame (RFC 4180 quoting): subject,
-/// seed, kind, height, condition, views, noise, resolution, mode, cost,
+/// seed, kind, height, condition, orientation, views, noise, resolution, mode, cost,
 /// cleanup, labelled, success, side_correct, num_correct, num_side_correct,
 /// failure, hull_volume_ratio, hull_genus, true_genus, leaves, parts_without_leaf (names, space
 /// separated), tree_vertices, loops_broken, facing_error_deg, relative_cost,
-/// relative_margin, hull_surface_offset, contact_leaves; per extremity NAME_correct,
+/// relative_margin, hull_surface_offset, contact_leaves, up_source,
+/// up_error_deg, preparation; per extremity NAME_correct,
 /// NAME_side_correct, NAME_nearest, NAME_error, NAME_type_error (metres,
 /// empty when not found); per stage STAGE_ms (every stage that occurs, in
 /// pipeline order; empty when the frame did not reach it), total_ms; error.
@@ -357,7 +454,9 @@ std::string EvaluationCsv(const EvaluationReport& report);
 
 /// report.md: the headline table (success, side-correct and median time per
 /// stage by condition), errors, failures by stage, hull volume ratios of the
-/// good frames, per-extremity rates, the gallery list, the rule and options.
+/// good frames, per-extremity rates, for mesh input the per-case table
+/// (subject by orientation: ok, side or the failure class, for each
+/// condition but the orientation), the gallery list, the rule and options.
 std::string EvaluationMarkdown(const EvaluationReport& report);
 
 /// Writes report.md, report.csv, report.json (options and per-condition
