@@ -68,7 +68,7 @@ void AddCommonOptions(CLI::App* app, CommonOptions* o) {
                   "subject height, in the input's units (default: the shape's extent "
                   "along up)")
       ->check(CLI::PositiveNumber);
-  app->add_option("--up", o->up, "the up direction x,y,z (default: the camera file's, else 0,1,0)");
+  app->add_option("--up", o->up, "the up direction x,y,z (default: the camera file's, else estimated: the best fit of the body model over the coordinate and principal axes, both ways)");
   app->add_option("--facing", o->facing,
                   "where the subject faces, x,y,z (default: estimated from the feet)");
   app->add_option("--mode", o->mode,
@@ -175,6 +175,22 @@ void WarnIfPoorFit(const LabelResult& result) {
        << "% of its weight (above " << 100 * kPoorFitRelativeCost
        << "%): the shape may not be a body the model can match (limbs missing, merged "
           "or stubs); the labels are unreliable\n";
+  std::cerr << line.str();
+}
+
+// One warning line on stderr when the estimated up is uncertain
+// (SubjectInfo::up_ambiguous): another orientation fits almost as well.
+void WarnIfUpAmbiguous(const LabelResult& result) {
+  const SubjectInfo& subject = result.subject;
+  if (subject.up_source != "estimated" || !subject.up_ambiguous) return;
+  std::ostringstream line;
+  line << std::fixed << std::setprecision(2) << "warning: " << result.source
+       << ": up estimated as (" << subject.up.x() << ", " << subject.up.y() << ", "
+       << subject.up.z() << ") but (" << subject.up_runner_up.x() << ", "
+       << subject.up_runner_up.y() << ", " << subject.up_runner_up.z()
+       << ") fits almost as well (relative cost " << std::setprecision(3)
+       << result.confidence.relative_cost << " against " << subject.up_runner_up_relative_cost
+       << "); give --up X,Y,Z if the labels are upside down or on the wrong limbs\n";
   std::cerr << line.str();
 }
 
@@ -466,6 +482,7 @@ int RunSequenceFrame(const std::string& dir, const std::string& frame,
     const LabelResult result = LabelSilhouetteFolder(dir + "/" + frame, frame_out, options,
                                                      overlays, read, WarnSkippedViews);
     WarnIfPoorFit(result);
+    WarnIfUpAmbiguous(result);
   } catch (const std::exception& error) {
     // std::bad_alloc, or OpenCV's allocator's own (-4: Insufficient memory).
     if (dynamic_cast<const std::bad_alloc*>(&error) == nullptr &&
@@ -554,6 +571,7 @@ int RunLabel(int argc, char** argv) {
                                                    read, WarnSkippedViews);
   PrintResult(std::cout, result, out_dir);
   WarnIfPoorFit(result);
+  WarnIfUpAmbiguous(result);
   return 0;
 }
 
@@ -617,6 +635,7 @@ int RunLabelMesh(int argc, char** argv) {
   WriteLabelOutputs(out_dir, &result, ViewsOf(set), !common.no_overlays);
   PrintResult(std::cout, result, out_dir);
   WarnIfPoorFit(result);
+  WarnIfUpAmbiguous(result);
   return 0;
 }
 

@@ -2,6 +2,7 @@
 // labelled extremities.
 #include "poseinit/pipeline/label.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -9,6 +10,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -159,22 +162,27 @@ const PartLabel* LabelResult::Find(const std::string& name) const {
   return nullptr;
 }
 
+namespace {
+
+// The stages after the skeleton (trees, alignment, labels) under
+// result->subject.up, with the subject's height when known (0: the shape's
+// extent along up).
+void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
+                       LabelResult* result);
+
+// LabelFromSkeleton under every candidate up (UpCandidates), keeping the
+// fit of least relative cost.
+void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
+                        LabelResult* result);
+
+}  // namespace
+
 void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
                    LabelResult* result) {
   const std::string& source = result->source;
-  SubjectInfo& subject = result->subject;
-  subject.up = subject.up.normalized();
-  if (subject.height <= 0) {
-    subject.height = ExtentAlong(mesh.vertices, subject.up);
-    subject.height_estimated = true;
-  }
-  if (!(subject.height > 0)) {
-    throw std::invalid_argument(source + ": the shape has no extent along up");
-  }
-  result->pattern = options.pattern ? *options.pattern : BodyModel(subject.height);
   result->skeleton_mesh = mesh;
 
-  // Skeleton and trees.
+  // Skeleton.
   auto start = Clock::now();
   const std::string cache_path =
       options.skeleton_cache.empty()
@@ -199,7 +207,31 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     if (!cache_path.empty()) WriteCachedSkeleton(cache_path, result->skeleton);
   }
   result->timings_ms.push_back({"skeleton", MillisecondsSince(start)});
-  start = Clock::now();
+  if (result->subject.up_source == "estimated") {
+    EstimateUpAndLabel(mesh, options, result);
+  } else {
+    LabelFromSkeleton(mesh, options, result);
+  }
+}
+
+namespace {
+
+void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
+                       LabelResult* result) {
+  const std::string& source = result->source;
+  SubjectInfo& subject = result->subject;
+  subject.up = subject.up.normalized();
+  if (subject.height <= 0) {
+    subject.height = ExtentAlong(mesh.vertices, subject.up);
+    subject.height_estimated = true;
+  }
+  if (!(subject.height > 0)) {
+    throw std::invalid_argument(source + ": the shape has no extent along up");
+  }
+  result->pattern = options.pattern ? *options.pattern : BodyModel(subject.height);
+
+  // Trees.
+  auto start = Clock::now();
   std::vector<SkeletonTree> candidates = SkeletonToTrees(result->skeleton, options.tree);
   int num_junctions = 0;
   for (const TreeVertex& vertex : candidates.front().tree.Vertices()) {
@@ -830,6 +862,104 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   result->timings_ms.push_back({"labels", MillisecondsSince(start)});
 }
 
+std::vector<Eigen::Vector3d> UpCandidates(const TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3d> ups = {Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
+                                      Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ(),
+                                      Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX()};
+  // The shape's principal axes, both ways, where they are more than
+  // kSameUpDegrees from every coordinate axis (a subject tilted off them).
+  const Eigen::RowVector3d mean = mesh.vertices.colwise().mean();
+  const Eigen::MatrixXd centred = mesh.vertices.rowwise() - mean;
+  const Eigen::Matrix3d covariance = centred.transpose() * centred;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  const double same = std::cos(kSameUpDegrees * M_PI / 180.0);
+  for (int k = 2; k >= 0; --k) {  // longest axis first
+    Eigen::Vector3d axis = solver.eigenvectors().col(k).normalized();
+    // A fixed sign (the largest component positive) for the same answer on
+    // every run whatever the solver's choice.
+    int largest = 0;
+    axis.cwiseAbs().maxCoeff(&largest);
+    if (axis[largest] < 0) axis = -axis;
+    bool near = false;
+    for (const Eigen::Vector3d& up : ups) near = near || up.dot(axis) > same;
+    if (near || !axis.allFinite()) continue;
+    ups.push_back(axis);
+    ups.push_back(-axis);
+  }
+  return ups;
+}
+
+void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
+                        LabelResult* result) {
+  const double given_height = result->subject.height_estimated ? 0.0 : result->subject.height;
+  const LabelResult start = *result;
+  std::optional<LabelResult> best;
+  std::vector<std::pair<Eigen::Vector3d, double>> fits;  // up, relative cost
+  std::string first_error;
+  std::map<std::string, double> stage_ms;
+  std::vector<Eigen::Vector3d> ups = UpCandidates(mesh);
+  const size_t num_candidates = ups.size();
+  for (size_t u = 0; u < ups.size(); ++u) {
+    const Eigen::Vector3d up = ups[u];
+    LabelResult trial = start;
+    trial.subject.up = up;
+    trial.subject.height = given_height;
+    trial.subject.height_estimated = false;
+    try {
+      LabelFromSkeleton(mesh, options, &trial);
+    } catch (const std::invalid_argument& error) {
+      if (first_error.empty()) first_error = error.what();
+      continue;
+    }
+    for (size_t i = start.timings_ms.size(); i < trial.timings_ms.size(); ++i) {
+      stage_ms[trial.timings_ms[i].first] += trial.timings_ms[i].second;
+    }
+    fits.push_back({up, trial.confidence.relative_cost});
+    // Strictly less: of equal fits the earlier candidate (+Y first) wins.
+    if (!best || trial.confidence.relative_cost < best->confidence.relative_cost) {
+      best = std::move(trial);
+    }
+    // Then the body's own axis, from between the feet to the head, of the
+    // best fit over the candidates above: a subject tilted off the axes
+    // (or whose principal axes are not its height: arms spread) is fitted
+    // once more under it.
+    if (u + 1 == num_candidates && best) {
+      const PartLabel* head = best->Find("head");
+      const PartLabel* left = best->Find("left_foot");
+      const PartLabel* right = best->Find("right_foot");
+      if (head && head->found && left && left->found && right && right->found) {
+        const Eigen::Vector3d axis =
+            (head->position - 0.5 * (left->position + right->position)).normalized();
+        const double same = std::cos(kSameUpDegrees * M_PI / 180.0);
+        bool near = false;
+        for (const Eigen::Vector3d& other : ups) near = near || other.dot(axis) > same;
+        if (axis.allFinite() && !near) ups.push_back(axis);
+      }
+    }
+  }
+  if (!best) throw std::invalid_argument(first_error);
+  SubjectInfo& subject = best->subject;
+  subject.up_source = "estimated";
+  const double same = std::cos(kOtherUpDegrees * M_PI / 180.0);
+  for (const auto& [up, relative] : fits) {
+    if (up.dot(subject.up) > same) continue;
+    if (relative < subject.up_runner_up_relative_cost) {
+      subject.up_runner_up = up;
+      subject.up_runner_up_relative_cost = relative;
+    }
+  }
+  subject.up_ambiguous = subject.up_runner_up_relative_cost - best->confidence.relative_cost <
+                         kUpAmbiguousMargin;
+  // The stages after the skeleton took the time of all the trials.
+  best->timings_ms.resize(start.timings_ms.size());
+  for (const char* stage : {"tree", "align", "labels"}) {
+    best->timings_ms.push_back({stage, stage_ms[stage]});
+  }
+  *result = std::move(*best);
+}
+
+}  // namespace
+
 namespace {
 
 LabelResult StartResult(const std::string& source, const std::string& kind,
@@ -851,13 +981,12 @@ LabelResult LabelSilhouettes(const SilhouetteSet& set, const std::string& source
   LabelResult result = StartResult(source, "silhouettes", options);
   if (options.up) {
     result.subject.up = *options.up;
-    result.subject.up_source = "option";
+    result.subject.up_source = "given";
   } else if (set.cameras.up) {
     result.subject.up = *set.cameras.up;
     result.subject.up_source = "camera file";
   } else {
-    result.subject.up = Eigen::Vector3d::UnitY();
-    result.subject.up_source = "default";
+    result.subject.up_source = "estimated";
   }
   const auto start = Clock::now();
   HullOptions hull_options = options.hull;
@@ -881,8 +1010,8 @@ LabelResult LabelMesh(const TriangleMesh& mesh, const std::string& source,
                       const LabelOptions& options) {
   LabelResult result = StartResult(source, "mesh", options);
   result.subject.up = options.up ? *options.up : Eigen::Vector3d::UnitY();
-  result.subject.up_source = options.up ? "option" : "default";
-  if (!options.height) {
+  result.subject.up_source = options.up ? "given" : "estimated";
+  if (options.up && !options.height) {
     result.subject.height = ExtentAlong(mesh.vertices, result.subject.up);
     result.subject.height_estimated = true;
   }

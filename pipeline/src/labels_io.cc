@@ -343,6 +343,13 @@ Json LabelsJsonObject(const LabelResult& result) {
         {{"height", fit.height}, {"leg", fit.leg}, {"relative_cost", fit.relative_cost}});
   }
   json["subject"]["height_fits"] = fits;
+  if (s.up_source == "estimated") {
+    const bool other = std::isfinite(s.up_runner_up_relative_cost);
+    json["subject"]["up_runner_up"] = {
+        {"up", other ? Json(Point(s.up_runner_up)) : Json(nullptr)},
+        {"relative_cost", other ? Json(s.up_runner_up_relative_cost) : Json(nullptr)},
+        {"ambiguous", s.up_ambiguous}};
+  }
   Json timings = Json::object();
   double total = 0;
   for (const auto& [stage, ms] : result.timings_ms) {

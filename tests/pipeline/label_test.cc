@@ -4,6 +4,8 @@
 // with the scoring of issue 7 (within 0.1 of the height, left and right).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -15,6 +17,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -176,6 +179,74 @@ INSTANTIATE_TEST_SUITE_P(Poses, NamedPoseTest, ::testing::ValuesIn(NamedPoseName
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            return info.param;
                          });
+
+// A generated subject turned as exporters and scanners leave meshes: its up
+// comes out of the fit (up_source "estimated") within the tilt of the axes
+// it was turned to, and the labels are right, sides included.
+struct Turn {
+  std::string name;
+  Eigen::Matrix3d rotation;
+};
+
+std::vector<Turn> Turns() {
+  const auto about = [](const Eigen::Vector3d& axis, double degrees) {
+    return Eigen::AngleAxisd(degrees * M_PI / 180.0, axis).toRotationMatrix();
+  };
+  return {{"zup", about(Eigen::Vector3d::UnitX(), 90)},
+          {"upside_down", about(Eigen::Vector3d::UnitX(), 180)},
+          {"lying_on_back", about(Eigen::Vector3d::UnitX(), -90)},
+          {"lying_on_side", about(Eigen::Vector3d::UnitZ(), 90)},
+          {"tilt30", about(Eigen::Vector3d(1, 0, 1).normalized(), 30)}};
+}
+
+GroundTruth Turned(GroundTruth truth, const Eigen::Matrix3d& r) {
+  truth.up = r * truth.up;
+  truth.facing = r * truth.facing;
+  truth.left = r * truth.left;
+  for (TruePart& part : truth.parts) {
+    part.base = r * part.base;
+    part.tip = r * part.tip;
+  }
+  return truth;
+}
+
+class TurnedSubjectTest : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(TurnedSubjectTest, UpIsEstimatedAndTheLabelsAreRight) {
+  const auto& [pose, turn_index] = GetParam();
+  const Turn turn = Turns()[turn_index];
+  SyntheticHuman human = MakeSyntheticHuman(NamedPose(pose), BodyShape());
+  const GroundTruth truth = Turned(TruthOf(human), turn.rotation);
+  TriangleMesh mesh = human.mesh;
+  mesh.vertices = (mesh.vertices * turn.rotation.transpose()).eval();
+  const LabelResult result = LabelMesh(mesh, pose + " " + turn.name, LabelOptions());
+  ExpectConsistent(result);
+  EXPECT_EQ(result.subject.up_source, "estimated");
+  const double degrees =
+      std::acos(std::clamp(result.subject.up.dot(truth.up), -1.0, 1.0)) * 180.0 / M_PI;
+  EXPECT_LT(degrees, 31.0) << "up " << result.subject.up.transpose();
+  EXPECT_TRUE(std::isfinite(result.subject.up_runner_up_relative_cost));
+  EXPECT_GE(result.subject.up_runner_up_relative_cost, result.confidence.relative_cost);
+  const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
+  EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Turns, TurnedSubjectTest,
+    ::testing::Combine(::testing::Values("apose", "walking", "tpose"), ::testing::Range(0, 5)),
+    [](const ::testing::TestParamInfo<std::tuple<std::string, int>>& info) {
+      return std::get<0>(info.param) + "_" + Turns()[std::get<1>(info.param)].name;
+    });
+
+TEST(LabelTest, GivenUpIsUsedAsIs) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("apose"), BodyShape());
+  LabelOptions options;
+  options.up = Eigen::Vector3d(0, 2, 0);
+  const LabelResult result = LabelMesh(human.mesh, "apose", options);
+  EXPECT_EQ(result.subject.up_source, "given");
+  EXPECT_NEAR((result.subject.up - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(std::isfinite(result.subject.up_runner_up_relative_cost));
+}
 
 TEST(LabelTest, GivenFacingDecidesTheSides) {
   // Facing -Z instead of the true +Z makes the subject's left the world's

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -52,7 +53,8 @@ struct LabelOptions {
   std::optional<WeightedTree> pattern;
   /// Subject height; unset: the extent of the shape (hull or mesh) along up.
   std::optional<double> height;
-  /// The world's up direction; unset: the camera file's `up`, else +Y.
+  /// The world's up direction; unset: the camera file's `up`, else
+  /// estimated (the best fit over candidate ups; SubjectInfo::up_source).
   std::optional<Eigen::Vector3d> up;
   /// Where the subject faces; unset: estimated from the feet.
   std::optional<Eigen::Vector3d> facing;
@@ -113,6 +115,20 @@ struct PartLabel {
 /// of it; it is only used where it fits better than the body model.
 constexpr double kPoorFitRelativeCost = 0.45;
 
+/// Up estimation (LabelOptions::up unset and no up in the camera file): the
+/// candidate ups are the coordinate axes both ways and the shape's
+/// principal axes both ways where they are more than kSameUpDegrees from
+/// every coordinate axis; the stages after the skeleton (trees, alignment,
+/// labels, under the up prior) run once per candidate and the fit of least
+/// relative cost wins.
+constexpr double kSameUpDegrees = 10.0;
+/// The runner-up orientation is the best fit under an up at least this far
+/// from the winner's (a principal axis a few degrees off is the same up).
+constexpr double kOtherUpDegrees = 45.0;
+/// Relative costs of the winner and the runner-up closer than this: the
+/// orientation is uncertain (SubjectInfo::up_ambiguous).
+constexpr double kUpAmbiguousMargin = 0.05;
+
 /// How sure the result is.
 struct LabelConfidence {
   /// The alignment cost, and the pattern's total deletion cost (sum of
@@ -155,8 +171,17 @@ struct SubjectInfo {
   double height = 0.0;
   bool height_estimated = false;
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  /// "option", "camera file" or "default".
+  /// "given" (LabelOptions::up), "camera file" (the silhouette set's
+  /// cameras' `up`) or "estimated" (neither: the best fit of the body model
+  /// over the candidate ups, see LabelMesh).
   std::string up_source;
+  /// When estimated: the best fit under an up more than kOtherUpDegrees
+  /// from `up` (its up and relative cost; infinity when there was none),
+  /// and whether it comes within kUpAmbiguousMargin of the winner's
+  /// relative cost (the orientation is then uncertain: a warning).
+  Eigen::Vector3d up_runner_up = Eigen::Vector3d::Zero();
+  double up_runner_up_relative_cost = std::numeric_limits<double>::infinity();
+  bool up_ambiguous = false;
   Eigen::Vector3d facing = Eigen::Vector3d::UnitZ();
   /// "option", "legs" (the feet on the ground and the knees' bend),
   /// "knees" (the knees alone, where short soles pointed away from them:
