@@ -113,11 +113,11 @@ int RunEvaluate(int argc, char** argv) {
       "turn every subject, mesh and ground truth together about the mesh's bounding-box "
       "centre, to each orientation of the list (no list: all 8), each a condition: ";
   for (const SubjectOrientation& o : SubjectOrientations()) {
-    orientation_help += o.name + " (" + o.description + "); ";
+    orientation_help += o.name + ": " + o.description + "; ";
   }
   orientation_help +=
-      "for a subject standing with +Y up, facing +Z (in its own frame otherwise). Generated "
-      "subjects' views then have no up either";
+      "for a subject standing with +Y up, facing +Z, in its own frame otherwise. Generated "
+      "subjects' views then have no up either, so that up is estimated";
   app.add_option("--orientations", orientations, orientation_help)->expected(0, 1);
   app.add_option("--threads", options.num_threads, "frames in parallel (0: one per core)")
       ->capture_default_str();

@@ -432,14 +432,14 @@ const std::vector<SubjectOrientation>& SubjectOrientations() {
         Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
     return std::vector<SubjectOrientation>{
         {"given", "as the file has it", Eigen::Matrix3d::Identity()},
-        {"zup", "Z-up export (Blender's default): +Y becomes +Z, +Z becomes -Y", about(0, 1)},
-        {"upside-down", "head down, still facing +Z (180 degrees about the front-back axis)",
+        {"zup", "Z-up export, Blender's default: +Y becomes +Z, +Z becomes -Y", about(0, 1)},
+        {"upside-down", "head down, still facing +Z: 180 degrees about the front-back axis",
          about(2, 2)},
-        {"yaw90", "turned 90 degrees about up (facing +X)", about(1, 1)},
-        {"yaw180", "turned 180 degrees about up (facing -Z)", about(1, 2)},
-        {"yaw270", "turned 270 degrees about up (facing -X)", about(1, 3)},
-        {"tilt30", "leaning 30 degrees forward (about the left-right axis)", tilt},
-        {"lying", "lying on its back, face up (+Y), head towards -Z", about(0, -1)},
+        {"yaw90", "turned 90 degrees about up, facing +X", about(1, 1)},
+        {"yaw180", "turned 180 degrees about up, facing -Z", about(1, 2)},
+        {"yaw270", "turned 270 degrees about up, facing -X", about(1, 3)},
+        {"tilt30", "leaning 30 degrees forward, about the left-right axis", tilt},
+        {"lying", "lying on its back, face up towards +Y, head towards -Z", about(0, -1)},
     };
   }();
   return orientations;
