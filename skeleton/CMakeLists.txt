@@ -1,7 +1,9 @@
 # Curve skeletons of closed meshes and the data trees made from them.
-# CGAL is compiled in src/mcf_skeleton.cc only (about 55 s, 2.1 GB).
+# CGAL is compiled in src/mcf_skeleton.cc and src/mesh_repair.cc only
+# (about 55 s, 2.1 GB each).
 add_library(poseinit_skeleton
   src/mcf_skeleton.cc
+  src/mesh_repair.cc
   src/preconditions.cc
   src/skeleton_tree.cc
 )

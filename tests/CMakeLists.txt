@@ -34,9 +34,12 @@ if(NOT POSEINIT_CORE_ONLY)
     POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}")
   gtest_discover_tests(visualhull_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(skeleton_tests skeleton/skeleton_test.cc skeleton/skeleton_tree_test.cc)
+  add_executable(skeleton_tests skeleton/mesh_repair_test.cc skeleton/skeleton_test.cc
+    skeleton/skeleton_tree_test.cc)
   target_link_libraries(skeleton_tests PRIVATE poseinit::skeleton poseinit::visualhull Threads::Threads
-    GTest::gtest GTest::gtest_main)
+    nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(skeleton_tests PRIVATE
+    POSEINIT_SHARED_DATA="${POSEINIT_SHARED_DATA}")
   gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(pipeline_tests

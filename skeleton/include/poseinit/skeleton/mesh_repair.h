@@ -1,0 +1,128 @@
+// Copyright poseinit authors. Repair of meshes that fail the skeleton's
+// preconditions (open, in several parts, non-manifold) that keeps the body's
+// topology: exact clean-up first (weld, duplicates, non-manifold splits, hole
+// filling, enclosed parts, orientation), then, only where closed parts still
+// touch or overlap, one alpha wrap of those parts. CGAL stays inside
+// src/mesh_repair.cc; this header speaks Eigen.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "poseinit/skeleton/mcf_skeleton.h"
+
+namespace poseinit {
+
+/// A repair that loses more than this fraction of the input's surface area
+/// (MeshRepairResult::lost_area_fraction) must be refused by the caller
+/// (ThrowIfRepairLostTooMuch).
+constexpr double kMaxLostAreaFraction = 0.05;
+
+/// Options of RepairMeshForSkeleton. Lengths are fractions of the diagonal
+/// of the input's bounding box.
+struct MeshRepairOptions {
+  /// Vertices closer than this are welded into one (seams of an export,
+  /// stitched borders); >= 0.
+  double weld_tolerance = 1e-6;
+  /// Fill every hole (boundary loop) by triangulation, refinement and
+  /// fairing (CGAL's triangulate_refine_and_fair_hole); otherwise open parts
+  /// stay open and the repair fails unless they are wrapped.
+  bool fill_holes = true;
+  /// Drop closed parts that lie wholly inside another part (separate eyes,
+  /// teeth, a body under clothes).
+  bool drop_enclosed = true;
+  /// Parts closer than this to each other (or overlapping) are one group,
+  /// merged by an alpha wrap; parts of other groups are dropped (counted in
+  /// the lost area). > 0.
+  double touch_distance = 0.005;
+  /// Merge a group of closed parts by their union (corefinement) when that
+  /// gives one closed manifold part (parts that overlap); otherwise, and for
+  /// parts that only come close, by the alpha wrap.
+  bool union_closed_parts = true;
+  /// Alpha of the wrap: the radius of the ball that may not pass between
+  /// parts (gaps narrower than about twice this close), > 0. The wrap's
+  /// cost grows as alpha^-2 (0.006: about 0.4 s for a body).
+  double wrap_alpha = 0.006;
+  /// Offset of the wrap from the input surface, > 0 and below wrap_alpha.
+  double wrap_offset = 0.0004;
+  /// Input surface farther than this outside the repaired solid counts as
+  /// lost (MeshRepairResult::lost_area_fraction); > 0.
+  double loss_tolerance = 0.01;
+  /// About this many points sample the input surface to measure the lost
+  /// area (>= 100).
+  int loss_samples = 20000;
+  /// True when the options are usable; otherwise false with the offending
+  /// field in `*why` (if not null).
+  bool Check(std::string* why = nullptr) const;
+};
+
+/// The outcome of RepairMeshForSkeleton.
+struct MeshRepairResult {
+  /// The repaired mesh, #V by 3 and #F by 3; passes
+  /// CheckSkeletonPreconditions when `failure` is empty (else empty).
+  SkeletonMeshVertices vertices;
+  SkeletonMeshFaces faces;
+  /// What was done, in order, short phrases for the user ("welded 12
+  /// coincident vertices", "filled 1 hole of 52 edges").
+  std::vector<std::string> steps;
+  /// Why the mesh could not be repaired (one line), or empty.
+  std::string failure;
+  /// Surface area of the input (mesh units squared).
+  double input_area = 0;
+  /// Fraction of the input's area farther than options.loss_tolerance
+  /// outside the repaired solid (inner faces covered by the result are not
+  /// lost); 1 when the repair failed.
+  double lost_area_fraction = 0;
+  /// Volume enclosed by the result (mesh units cubed).
+  double volume = 0;
+  /// Genus of the result (handles; 0 for a sphere-like body).
+  int genus = 0;
+  /// Connected parts of the input (after welding and non-manifold splits).
+  int input_parts = 0;
+  /// Counts of what was done.
+  int vertices_welded = 0;
+  int duplicate_faces_removed = 0;
+  int degenerate_faces_removed = 0;
+  int nonmanifold_vertices_split = 0;
+  int holes_filled = 0;
+  int parts_enclosed_dropped = 0;
+  /// Parts merged by the wrap (0 without a wrap).
+  int parts_merged = 0;
+  /// Parts dropped for lying apart from the kept group, or being flat.
+  int parts_dropped = 0;
+  /// True when the result comes from the alpha wrap (a remeshed surface).
+  bool wrapped = false;
+  /// Wall time of the repair, seconds (not part of the result's identity).
+  double seconds = 0;
+};
+
+/// Repairs a mesh for ComputeCurveSkeleton while keeping the body: welds
+/// vertices within options.weld_tolerance, removes faces that repeat a vertex
+/// and faces with the vertices of an earlier one, splits non-manifold edges
+/// and vertices (orients the soup consistently), fills every hole, drops
+/// flat parts and parts enclosed by others, orients every part outward, and
+/// when several closed parts remain merges the group that touches the
+/// largest part (by area) with one alpha wrap, dropping the rest. A mesh
+/// that already passes CheckSkeletonPreconditions is returned unchanged.
+/// Then measures the lost area. The same input gives the same output bytes.
+/// Throws std::invalid_argument ("mesh repair: ...") for an empty mesh,
+/// a non-finite coordinate, a face index out of range, or options that fail
+/// Check; a mesh that cannot be repaired gives `failure`.
+MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
+                                       const SkeletonMeshFaces& faces,
+                                       const MeshRepairOptions& options = MeshRepairOptions());
+
+/// One line for the user: the steps, the lost area and the parts, e.g.
+/// "mesh repaired: welded 3 coincident vertices; filled 1 hole of 40 edges
+/// (0.0% of the area lost)".
+std::string RepairSummary(const MeshRepairResult& result);
+
+/// Throws std::invalid_argument("SOURCE: mesh repair failed: ...") when the
+/// repair failed, or ("SOURCE: mesh repair would lose 23% of the surface
+/// area (more than 5%): ...") when it lost more than kMaxLostAreaFraction;
+/// otherwise does nothing.
+void ThrowIfRepairLostTooMuch(const MeshRepairResult& result, const std::string& source);
+
+}  // namespace poseinit
