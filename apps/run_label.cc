@@ -578,9 +578,11 @@ int RunLabel(int argc, char** argv) {
 int RunLabelMesh(int argc, char** argv) {
   CLI::App app(
       "Labels the head, hands and feet of a subject given as a mesh: the mesh is "
-      "skeletonised directly when it is closed, 2-manifold and one piece (reduced "
-      "first when large), repaired with --repair otherwise; --via-silhouettes "
-      "renders it from a camera ring and goes through the visual hull instead. "
+      "skeletonised when it is closed, 2-manifold and one piece (reduced by edge "
+      "collapse when large, subdivided when coarse), repaired first otherwise "
+      "(--no-repair: refused). Its up is estimated unless --up is given. "
+      "--via-silhouettes renders it from a camera ring and goes through the visual "
+      "hull instead. "
       "Writes labels.json, skeleton.ply and overlays of rendered views.",
       argv[0]);
   std::string mesh_path;
@@ -590,9 +592,10 @@ int RunLabelMesh(int argc, char** argv) {
   CommonOptions common;
   app.add_option("MESH", mesh_path, "the mesh (.ply, .obj, .off, .stl, .gltf or .glb)")->required();
   app.add_option("--out", out_dir, "output folder")->required();
-  app.add_flag("--repair", common.label.mesh_prep.repair,
-               "rebuild a closed mesh (voxels) when the mesh is open, non-manifold or in "
-               "several parts");
+  common.label.mesh_prep.repair = true;
+  app.add_flag("--repair,!--no-repair", common.label.mesh_prep.repair,
+               "a mesh that is open, non-manifold or in several parts is repaired (the "
+               "default; one warning line says what was done), or with --no-repair refused");
   app.add_option("--target-vertices", common.label.mesh_prep.target_vertices,
                  "re-extract larger meshes at about this many vertices (0: never)")
       ->capture_default_str()
@@ -614,24 +617,35 @@ int RunLabelMesh(int argc, char** argv) {
   const double read_ms = std::chrono::duration<double, std::milli>(
                              std::chrono::steady_clock::now() - start)
                              .count();
-  const Eigen::Vector3d up = options.up ? *options.up : Eigen::Vector3d::UnitY();
-  // The ring's silhouettes: the input of --via-silhouettes, and the
-  // backgrounds of the overlays; not rendered when neither is wanted.
+  // The ring's silhouettes: the input of --via-silhouettes (a ring level
+  // about --up, else about +Y with the up left to the estimate), and the
+  // backgrounds of the overlays (about the up used); not rendered when
+  // neither is wanted.
   SilhouetteSet set;
   double render_ms = 0.0;
-  if (via_silhouettes || !common.no_overlays) {
+  const auto render = [&](const Eigen::Vector3d& up) {
     set.cameras = RingAroundMesh(mesh, up, views);
+    if (!options.up) set.cameras.up.reset();
     set.camera_file = mesh_path;
     const auto render_start = std::chrono::steady_clock::now();
     set.masks = RenderSilhouettes(mesh, set.cameras);
     render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                           render_start)
                     .count();
-  }
+  };
+  if (via_silhouettes) render(options.up ? *options.up : Eigen::Vector3d::UnitY());
   LabelResult result = via_silhouettes ? LabelSilhouettes(set, mesh_path, options)
                                        : LabelMesh(mesh, mesh_path, options);
+  if (!via_silhouettes && !common.no_overlays) render(result.subject.up);
   result.timings_ms.insert(result.timings_ms.begin(), {"read", read_ms});
   if (via_silhouettes) result.timings_ms.insert(result.timings_ms.begin() + 1, {"render", render_ms});
+  if (result.preparation && result.preparation->repaired) {
+    std::cerr << "warning: " << mesh_path << ": the mesh is " << result.preparation->input_problem
+              << "; repaired for the skeleton (" << result.preparation->input_vertices << " -> "
+              << result.preparation->output_vertices
+              << " vertices; source.mesh_preparation in labels.json; --no-repair refuses such "
+                 "meshes)\n";
+  }
   WriteLabelOutputs(out_dir, &result, ViewsOf(set), !common.no_overlays);
   PrintResult(std::cout, result, out_dir);
   WarnIfPoorFit(result);

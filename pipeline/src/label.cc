@@ -862,17 +862,28 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
   result->timings_ms.push_back({"labels", MillisecondsSince(start)});
 }
 
-std::vector<Eigen::Vector3d> UpCandidates(const TriangleMesh& mesh) {
-  std::vector<Eigen::Vector3d> ups = {Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
-                                      Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ(),
-                                      Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX()};
-  // The shape's principal axes, both ways, where they are more than
-  // kSameUpDegrees from every coordinate axis (a subject tilted off them).
+// `first` (the cameras' up, or +Y), then the coordinate axes and the
+// shape's principal axes, both ways, each where it is more than
+// kSameUpDegrees from every one before it.
+std::vector<Eigen::Vector3d> UpCandidates(const TriangleMesh& mesh, const Eigen::Vector3d& first) {
+  const double same = std::cos(kSameUpDegrees * M_PI / 180.0);
+  std::vector<Eigen::Vector3d> ups;
+  const auto add = [&](const Eigen::Vector3d& up) {
+    if (!up.allFinite()) return;
+    for (const Eigen::Vector3d& other : ups) {
+      if (other.dot(up) > same) return;
+    }
+    ups.push_back(up);
+  };
+  add(first.normalized());
+  for (const int k : {1, 2, 0}) {  // Y, Z, X
+    add(Eigen::Vector3d::Unit(k));
+    add(-Eigen::Vector3d::Unit(k));
+  }
   const Eigen::RowVector3d mean = mesh.vertices.colwise().mean();
   const Eigen::MatrixXd centred = mesh.vertices.rowwise() - mean;
   const Eigen::Matrix3d covariance = centred.transpose() * centred;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-  const double same = std::cos(kSameUpDegrees * M_PI / 180.0);
   for (int k = 2; k >= 0; --k) {  // longest axis first
     Eigen::Vector3d axis = solver.eigenvectors().col(k).normalized();
     // A fixed sign (the largest component positive) for the same answer on
@@ -880,11 +891,8 @@ std::vector<Eigen::Vector3d> UpCandidates(const TriangleMesh& mesh) {
     int largest = 0;
     axis.cwiseAbs().maxCoeff(&largest);
     if (axis[largest] < 0) axis = -axis;
-    bool near = false;
-    for (const Eigen::Vector3d& up : ups) near = near || up.dot(axis) > same;
-    if (near || !axis.allFinite()) continue;
-    ups.push_back(axis);
-    ups.push_back(-axis);
+    add(axis);
+    add(-axis);
   }
   return ups;
 }
@@ -897,7 +905,7 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
   std::vector<std::pair<Eigen::Vector3d, double>> fits;  // up, relative cost
   std::string first_error;
   std::map<std::string, double> stage_ms;
-  std::vector<Eigen::Vector3d> ups = UpCandidates(mesh);
+  std::vector<Eigen::Vector3d> ups = UpCandidates(mesh, start.subject.up);
   const size_t num_candidates = ups.size();
   for (size_t u = 0; u < ups.size(); ++u) {
     const Eigen::Vector3d up = ups[u];
@@ -986,6 +994,13 @@ LabelResult LabelSilhouettes(const SilhouetteSet& set, const std::string& source
     result.subject.up = *set.cameras.up;
     result.subject.up_source = "camera file";
   } else {
+    // Estimated, trying first the cameras' mean image up (-y of each
+    // camera's image, in the world: cameras are mostly mounted upright).
+    Eigen::Vector3d image_up = Eigen::Vector3d::Zero();
+    for (const Camera& camera : set.cameras.cameras) {
+      image_up -= camera.camera_from_world_rotation.row(1).transpose();
+    }
+    result.subject.up = image_up.norm() > 1e-9 ? image_up.normalized() : Eigen::Vector3d::UnitY();
     result.subject.up_source = "estimated";
   }
   const auto start = Clock::now();

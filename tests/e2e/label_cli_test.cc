@@ -209,12 +209,17 @@ TEST_F(LabelCliTest, MeshThatDoesNotParseIsOneLine) {
                      "bad.off", "");
 }
 
-TEST_F(LabelCliTest, OpenMeshNeedsRepair) {
+TEST_F(LabelCliTest, OpenMeshIsRefusedWithNoRepair) {
   // A tetrahedron without one face: open.
   const fs::path open = Write("open.off", "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
                                           "3 0 2 1\n3 0 1 3\n3 1 2 3\n");
-  ExpectOneLineError(Run("label-mesh " + Quoted(open) + " --out " + Quoted(dir_ / "r")),
-                     "open.off", "--repair");
+  ExpectOneLineError(
+      Run("label-mesh " + Quoted(open) + " --no-repair --out " + Quoted(dir_ / "r")),
+      "open.off", "open");
+  // Repaired by default: a closed tetrahedron has no junction to label, and
+  // says so in one line.
+  ExpectOneLineError(Run("label-mesh " + Quoted(open) + " --out " + Quoted(dir_ / "r2")),
+                     "open.off", "");
 }
 
 TEST_F(LabelCliTest, InspectOfSomethingElseIsOneLine) {

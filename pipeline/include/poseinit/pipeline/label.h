@@ -116,11 +116,13 @@ struct PartLabel {
 constexpr double kPoorFitRelativeCost = 0.45;
 
 /// Up estimation (LabelOptions::up unset and no up in the camera file): the
-/// candidate ups are the coordinate axes both ways and the shape's
-/// principal axes both ways where they are more than kSameUpDegrees from
-/// every coordinate axis; the stages after the skeleton (trees, alignment,
-/// labels, under the up prior) run once per candidate and the fit of least
-/// relative cost wins.
+/// candidate ups are, in order, the cameras' mean image up (silhouettes; +Y
+/// for a mesh), the coordinate axes both ways, the shape's principal axes
+/// both ways, and last the body axis (from between the feet to the head)
+/// of the best fit so far, each where it is more than kSameUpDegrees from
+/// every candidate before it. The stages after the skeleton (trees,
+/// alignment, labels, under the up prior) run once per candidate and the
+/// fit of least relative cost wins (the earlier of equal ones).
 constexpr double kSameUpDegrees = 10.0;
 /// The runner-up orientation is the best fit under an up at least this far
 /// from the winner's (a principal axis a few degrees off is the same up).
