@@ -42,24 +42,24 @@ TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, dou
   Eigen::Vector3d u = axis.unitOrthogonal();
   const Eigen::Vector3d w = axis.cross(u);
   const int rings = segments / 4;  // per hemisphere, pole excluded
+  // Rings along the cylinder about as far apart as the points of a ring.
+  const int steps = std::max(
+      1, static_cast<int>(std::ceil((b - a).norm() / (2 * M_PI * r / segments))));
+  std::vector<std::pair<Eigen::Vector3d, double>> ring_centres;  // centre, phi
+  for (int k = 1; k <= rings; ++k) ring_centres.emplace_back(a, -M_PI / 2 + M_PI / 2 * k / rings);
+  for (int k = 1; k < steps; ++k) ring_centres.emplace_back(a + (b - a) * k / steps, 0.0);
+  for (int k = 0; k < rings; ++k) ring_centres.emplace_back(b, M_PI / 2 * k / rings);
   std::vector<Eigen::Vector3d> points;
   points.push_back(a - r * axis);  // south pole
-  // Rings from the south pole to the north pole: a's hemisphere (rings),
-  // then b's (rings), the equators included in both.
-  for (int half = 0; half < 2; ++half) {
-    for (int k = 1; k <= rings; ++k) {
-      const double phi = half == 0 ? -M_PI / 2 + M_PI / 2 * k / rings
-                                   : M_PI / 2 * (k - 1) / rings;
-      const Eigen::Vector3d centre = half == 0 ? a : b;
-      for (int s = 0; s < segments; ++s) {
-        const double theta = 2 * M_PI * s / segments;
-        points.push_back(centre + r * std::sin(phi) * axis +
-                         r * std::cos(phi) * (std::cos(theta) * u + std::sin(theta) * w));
-      }
+  for (const auto& [centre, phi] : ring_centres) {
+    for (int s = 0; s < segments; ++s) {
+      const double theta = 2 * M_PI * s / segments;
+      points.push_back(centre + r * std::sin(phi) * axis +
+                       r * std::cos(phi) * (std::cos(theta) * u + std::sin(theta) * w));
     }
   }
   points.push_back(b + r * axis);  // north pole
-  const int num_rings = 2 * rings;
+  const int num_rings = static_cast<int>(ring_centres.size());
   std::vector<Eigen::Vector3i> faces;
   auto ring = [&](int k, int s) { return 1 + k * segments + (s % segments); };
   for (int s = 0; s < segments; ++s) faces.emplace_back(0, ring(0, s + 1), ring(0, s));
@@ -186,6 +186,9 @@ void ExpectFiveLeaves(const MeshRepairResult& repaired, const std::vector<Target
     if (vertex.label == "leaf") {
       leaves.emplace_back((*vertex.position)[0], (*vertex.position)[1], (*vertex.position)[2]);
     }
+  }
+  if (leaves.size() != targets.size()) {
+    for (const auto& leaf : leaves) std::cout << "  leaf at " << leaf.transpose() << "\n";
   }
   ASSERT_EQ(leaves.size(), targets.size());
   std::vector<bool> taken(leaves.size(), false);
