@@ -104,6 +104,10 @@ int RunEvaluate(int argc, char** argv) {
                  "score label-mesh (no options: up estimated, the default repair) on every "
                  "mesh under this folder that has a ground-truth file (NAME_joints.json, "
                  "NAME.ground_truth.json, ground_truth.json) instead of generated subjects");
+  app.add_flag("--repair,!--no-repair", options.label.mesh_prep.repair,
+               "with --meshes: a mesh that is open, non-manifold or in several parts is "
+               "repaired, as label-mesh does by default; --no-repair refuses it (a failure "
+               "of the skeleton stage)");
   app.add_flag("--via-silhouettes", options.via_silhouettes,
                "with --meshes: also label each mesh through --views cameras rendered around "
                "it (label-mesh --via-silhouettes; the camera set's up left out, so up is "
@@ -160,6 +164,8 @@ int RunEvaluate(int argc, char** argv) {
         }
       }
     }
+  } else if (app.count("--repair") + app.count("--no-repair") > 0) {
+    throw std::invalid_argument("--repair, --no-repair: only with --meshes");
   } else if (options.via_silhouettes) {
     throw std::invalid_argument(
         "--via-silhouettes: only with --meshes (generated subjects are always seen through "

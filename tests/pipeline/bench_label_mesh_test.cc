@@ -39,7 +39,7 @@ TEST(BenchLabelMeshOptionsTest, DefaultsPassAndAreLabelMeshs) {
   EXPECT_EQ(options.target_ms, 1000.0);
   // As label-mesh with no options: no up given.
   EXPECT_FALSE(options.label.up.has_value());
-  EXPECT_EQ(options.label.mesh_prep.repair, LabelOptions().mesh_prep.repair);
+  EXPECT_TRUE(options.label.mesh_prep.repair) << "label-mesh repairs by default";
 }
 
 TEST(BenchLabelMeshOptionsTest, EachProblemIsNamed) {

@@ -694,6 +694,9 @@ TEST(EvaluateOrientationTest, RotationInTheSubjectsOwnFrame) {
 }
 
 TEST(EvaluateOrientationTest, GridAndOptions) {
+  // Meshes are labelled as label-mesh with no options: no up, repair on.
+  EXPECT_FALSE(EvaluateOptions().label.up.has_value());
+  EXPECT_TRUE(EvaluateOptions().label.mesh_prep.repair);
   EvaluateOptions options;
   options.meshes_dir = "/somewhere";
   options.orientations = {"given", "zup"};

@@ -33,8 +33,12 @@ struct BenchLabelMeshOptions {
   int repeat = 5;
   int warmup = 1;
   /// LabelMesh's options: label-mesh's defaults (no up: estimated; the
-  /// default preparation). num_threads 0: one per core.
-  LabelOptions label;
+  /// default preparation, with repair on). num_threads 0: one per core.
+  LabelOptions label = [] {
+    LabelOptions options;
+    options.mesh_prep.repair = true;
+    return options;
+  }();
   /// The target of the issue: median at most this many milliseconds.
   double target_ms = 1000.0;
 

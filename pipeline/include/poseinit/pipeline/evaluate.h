@@ -247,7 +247,8 @@ struct EvaluateOptions {
   /// Instead of generated subjects: every mesh with a ground-truth file
   /// under this folder (FindGroundTruthMeshes), labelled by LabelMesh as
   /// `label-mesh MESH` with no options labels it: no up (the pipeline
-  /// estimates it), `label.mesh_prep` as given (its defaults: label-mesh's);
+  /// estimates it), `label.mesh_prep` as given (by default label-mesh's:
+  /// repair on);
   /// then views, noise and resolutions are used only with via_silhouettes.
   std::string meshes_dir;
   /// Mesh input: also label each mesh through views rendered around it
@@ -281,8 +282,15 @@ struct EvaluateOptions {
   /// worst of each failure class in turn (fewest correct extremities, then
   /// largest error); 0: none.
   int gallery_size = 12;
-  /// The pipeline's other options (num_threads is overridden with 1).
-  LabelOptions label;
+  /// The pipeline's other options (num_threads is overridden with 1):
+  /// LabelOptions' defaults but mesh_prep.repair on, as `label-mesh` has
+  /// them (a mesh that fails the skeleton's preconditions is repaired;
+  /// --no-repair refuses it).
+  LabelOptions label = [] {
+    LabelOptions options;
+    options.mesh_prep.repair = true;
+    return options;
+  }();
 
   /// The grid's conditions, in order (orientation, views, noise,
   /// resolution, mode, cost, clean-up; the last varies fastest); for mesh
