@@ -12,6 +12,7 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
@@ -104,6 +105,56 @@ void ToEigen(const Mesh& mesh, SkeletonMeshVertices* vertices, SkeletonMeshFaces
       ++c;
     }
     ++row;
+  }
+}
+
+// Appends the mesh's triangles to a soup.
+void AppendSoup(const Mesh& mesh, std::vector<Point>* points, std::vector<Polygon>* polygons) {
+  std::vector<std::size_t> id(mesh.number_of_vertices() + mesh.number_of_removed_vertices());
+  for (const auto v : mesh.vertices()) {
+    id[v.idx()] = points->size();
+    points->push_back(mesh.point(v));
+  }
+  for (const auto f : mesh.faces()) {
+    Polygon p;
+    int c = 0;
+    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      if (c < 3) p[c] = id[v.idx()];
+      ++c;
+    }
+    if (c == 3) polygons->push_back(p);
+  }
+}
+
+// The mesh in a canonical order: vertices sorted by coordinates, each face
+// starting at its least vertex, faces sorted. Corefinement orders its output
+// by addresses; this makes the output bytes the same on every run.
+void Canonicalise(SkeletonMeshVertices* vertices, SkeletonMeshFaces* faces) {
+  const int n = static_cast<int>(vertices->rows());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    for (int c = 0; c < 3; ++c) {
+      if ((*vertices)(a, c) != (*vertices)(b, c)) return (*vertices)(a, c) < (*vertices)(b, c);
+    }
+    return false;
+  });
+  std::vector<int> rank(n);
+  SkeletonMeshVertices sorted(n, 3);
+  for (int i = 0; i < n; ++i) {
+    rank[order[i]] = i;
+    sorted.row(i) = vertices->row(order[i]);
+  }
+  std::vector<std::array<int, 3>> list(static_cast<size_t>(faces->rows()));
+  for (Eigen::Index f = 0; f < faces->rows(); ++f) {
+    std::array<int, 3> face{rank[(*faces)(f, 0)], rank[(*faces)(f, 1)], rank[(*faces)(f, 2)]};
+    std::rotate(face.begin(), std::min_element(face.begin(), face.end()), face.end());
+    list[f] = face;
+  }
+  std::sort(list.begin(), list.end());
+  *vertices = std::move(sorted);
+  for (size_t f = 0; f < list.size(); ++f) {
+    faces->row(static_cast<Eigen::Index>(f)) << list[f][0], list[f][1], list[f][2];
   }
 }
 
@@ -529,30 +580,72 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   if (kept.size() == 1 && parts[kept[0]].closed) {
     repaired = parts[kept[0]].mesh;
     done = true;
-  } else if (options.union_closed_parts &&
-             std::all_of(kept.begin(), kept.end(), [&](int i) { return parts[i].closed; })) {
+  }
+  // Corefinement needs closed parts without self-intersections: an open or
+  // self-intersecting part is first replaced by its own alpha wrap (cheap
+  // for a small part; the body's own wrap when the body is one).
+  const double alpha = options.wrap_alpha * diagonal;
+  const double offset = options.wrap_offset * diagonal;
+  bool can_unite = !done && options.union_closed_parts;
+  if (can_unite) {
+    int rewrapped = 0;
+    for (int i : kept) {
+      Part& part = parts[i];
+      if (part.closed && !PMP::does_self_intersect(part.mesh)) continue;
+      std::vector<Point> part_points;
+      std::vector<Polygon> part_faces;
+      AppendSoup(part.mesh, &part_points, &part_faces);
+      Mesh wrap;
+      CGAL::alpha_wrap_3(part_points, part_faces, alpha, offset, wrap);
+      if (wrap.is_empty() || !CGAL::is_closed(wrap)) {
+        can_unite = false;
+        break;
+      }
+      part.mesh = std::move(wrap);
+      part.closed = true;
+      part.tree.reset();
+      ++rewrapped;
+    }
+    if (rewrapped > 0) {
+      result.steps.push_back("wrapped " + Plural(rewrapped, "open or self-intersecting part",
+                                                 "open or self-intersecting parts") +
+                             " alone (alpha " + Fixed(alpha, 4) + ")");
+    }
+  }
+  if (can_unite) {
     // Closed parts that overlap: their exact union by corefinement, the
     // largest first; kept when it is one closed manifold part.
     std::vector<int> by_volume = kept;
     std::stable_sort(by_volume.begin(), by_volume.end(),
                      [&](int a, int b) { return parts[a].volume > parts[b].volume; });
     Mesh merged = parts[by_volume[0]].mesh;
-    bool ok = true;
-    std::string problem;
-    for (size_t k = 1; k < by_volume.size() && ok; ++k) {
-      Mesh other = parts[by_volume[k]].mesh;
-      Mesh out;
-      try {
-        ok = PMP::corefine_and_compute_union(merged, other, out);
-      } catch (const std::exception& e) {
-        ok = false;
+    std::vector<int> pending(by_volume.begin() + 1, by_volume.end());
+    // A part that cannot be united yet (corefinement fails where it only
+    // touches what is merged) is tried again after the others, once.
+    for (int pass = 0; pass < 2 && !pending.empty(); ++pass) {
+      std::vector<int> failed;
+      for (const int i : pending) {
+        Mesh first = merged;  // corefinement changes its inputs, even when it fails
+        Mesh other = parts[i].mesh;
+        Mesh out;
+        bool united = false;
+        try {
+          united = PMP::corefine_and_compute_union(first, other, out);
+        } catch (const std::exception&) {
+          united = false;
+        }
+        if (united) {
+          merged = std::move(out);
+        } else {
+          failed.push_back(i);
+        }
       }
-      if (ok) {
-        merged = std::move(out);
-      } else {
-        problem = "corefinement failed";
-      }
+      pending = std::move(failed);
     }
+    bool ok = pending.empty();
+    std::string problem;
+    if (!ok) problem = Plural(static_cast<long long>(pending.size()), "part", "parts") +
+                       " could not be united";
     if (ok) {
       SkeletonMeshVertices v;
       SkeletonMeshFaces f;
@@ -574,25 +667,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   if (!done) {
     std::vector<Point> wrap_points;
     std::vector<Polygon> wrap_faces;
-    for (int i : kept) {
-      const Mesh& mesh = parts[i].mesh;
-      std::vector<std::size_t> id(mesh.number_of_vertices() + mesh.number_of_removed_vertices());
-      for (const auto v : mesh.vertices()) {
-        id[v.idx()] = wrap_points.size();
-        wrap_points.push_back(mesh.point(v));
-      }
-      for (const auto f : mesh.faces()) {
-        Polygon p;
-        int c = 0;
-        for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-          if (c < 3) p[c] = id[v.idx()];
-          ++c;
-        }
-        if (c == 3) wrap_faces.push_back(p);
-      }
-    }
-    const double alpha = options.wrap_alpha * diagonal;
-    const double offset = options.wrap_offset * diagonal;
+    for (int i : kept) AppendSoup(parts[i].mesh, &wrap_points, &wrap_faces);
     CGAL::alpha_wrap_3(wrap_points, wrap_faces, alpha, offset, repaired);
     result.wrapped = true;
     result.parts_merged = kept.size() > 1 ? static_cast<int>(kept.size()) : 0;
@@ -607,6 +682,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   }
 
   ToEigen(repaired, &result.vertices, &result.faces);
+  Canonicalise(&result.vertices, &result.faces);
   const MeshPreconditions check = CheckSkeletonPreconditions(result.vertices, result.faces);
   if (!check.Ok()) {
     result.failure = "the repaired mesh is still " + check.message;
