@@ -653,6 +653,23 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
       const MeshPreconditions check = CheckSkeletonPreconditions(v, f);
       ok = check.Ok();
       if (!ok) problem = "the union is " + check.message;
+      // Parts that overlap in a ring (segments and joint balls) can make
+      // handles that no part had; the wrap closes those narrower than alpha.
+      if (ok) {
+        int parts_genus = 0;
+        for (int i : kept) {
+          SkeletonMeshVertices pv;
+          SkeletonMeshFaces pf;
+          ToEigen(parts[i].mesh, &pv, &pf);
+          parts_genus += GenusOf(pv, pf);
+        }
+        const int union_genus = GenusOf(v, f);
+        if (union_genus > parts_genus) {
+          ok = false;
+          problem = "the union has " + Plural(union_genus, "handle", "handles") +
+                    ", its parts " + std::to_string(parts_genus);
+        }
+      }
     }
     if (!ok) result.steps.push_back("no union of the parts (" + problem + ")");
     if (ok) {
