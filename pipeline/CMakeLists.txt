@@ -10,6 +10,7 @@ add_library(poseinit_pipeline
   src/evaluate.cc
   src/label.cc
   src/labels_io.cc
+  src/mesh_decimate.cc
   src/mesh_prep.cc
   src/overlay.cc
   src/plot.cc
@@ -23,5 +24,5 @@ target_include_directories(poseinit_pipeline PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(poseinit_pipeline
   PUBLIC poseinit::core poseinit::skeleton poseinit::visualhull
-  PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+  PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS} OpenMeshCore OpenMeshTools)
 target_include_directories(poseinit_pipeline PRIVATE ${OpenCV_INCLUDE_DIRS})

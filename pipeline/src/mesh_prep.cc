@@ -12,7 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "poseinit/pipeline/mesh_decimate.h"
 #include "poseinit/skeleton/mcf_skeleton.h"
+#include "poseinit/visualhull/mesh_check.h"
 #include "poseinit/visualhull/surface.h"
 
 namespace poseinit {
@@ -363,6 +365,9 @@ bool MeshPrepOptions::Check(std::string* why) const {
     if (why) *why = "min_vertices must be >= 0, got " + std::to_string(min_vertices);
     return false;
   }
+  DecimateOptions decimate_with_target = decimate;
+  if (target_vertices > 0) decimate_with_target.target_vertices = target_vertices;
+  if (!decimate_with_target.Check(why)) return false;
   VoxelRemeshOptions with_target = remesh;
   if (target_vertices > 0) with_target.target_vertices = target_vertices;
   return with_target.Check(why);
@@ -385,6 +390,45 @@ int ReferencedVertices(const TriangleMesh& mesh) {
     }
   }
   return count;
+}
+
+// Genus (total over the parts; -1 when not closed and 2-manifold) and
+// parts of a mesh.
+struct Topology {
+  int genus = -1;
+  int parts = 0;
+};
+
+Topology TopologyOf(const TriangleMesh& mesh) {
+  const MeshTopology analysis = AnalyzeMesh(mesh);
+  Topology topology;
+  topology.parts = analysis.num_components;
+  if (analysis.IsClosedManifold() && analysis.num_degenerate_faces == 0) {
+    topology.genus = (2 * analysis.num_components - analysis.euler_characteristic) / 2;
+  }
+  return topology;
+}
+
+std::string Describe(const Topology& topology) {
+  return "genus " + std::to_string(topology.genus) + ", " + std::to_string(topology.parts) +
+         (topology.parts == 1 ? " part" : " parts");
+}
+
+// True when the resized mesh keeps the input's topology and passes the
+// preconditions; otherwise false with the reason in *why.
+bool KeepsTopology(const TriangleMesh& resized, const Topology& input, const std::string& what,
+                   std::string* why) {
+  const Topology output = TopologyOf(resized);
+  if (output.genus != input.genus || output.parts != input.parts) {
+    *why = what + " changed the topology (" + Describe(input) + " -> " + Describe(output) + ")";
+    return false;
+  }
+  const MeshPreconditions after = CheckSkeletonPreconditions(resized.vertices, resized.faces);
+  if (!after.Ok()) {
+    *why = what + " gave a mesh that is " + after.message;
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -421,30 +465,56 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     }
   }
 
-  VoxelRemeshOptions remesh = options.remesh;
-  bool rebuild = false;
-  if (usable == nullptr) {
+  if (usable != nullptr) {
+    const Topology input = TopologyOf(*usable);
+    prepared.input_genus = input.genus;
+    prepared.input_parts = input.parts;
+    prepared.mesh = *usable;
+    // Resize by topology-keeping edge collapse or subdivision (never by
+    // voxels: those join parts closer than a voxel and close handles).
+    TriangleMesh resized;
+    std::string what, why_not;
+    try {
+      if (options.target_vertices > 0 && usable->NumVertices() > options.target_vertices) {
+        DecimateOptions decimate = options.decimate;
+        decimate.target_vertices = options.target_vertices;
+        what = "decimation";
+        resized = DecimateMesh(*usable, decimate);
+      } else if (usable->NumVertices() < options.min_vertices) {
+        what = "subdivision";
+        resized = SubdivideMesh(*usable, options.min_vertices, options.subdivision);
+      }
+    } catch (const std::invalid_argument& error) {
+      // A face OpenMesh refuses, which the preconditions rule out.
+      why_not = what + " failed: " + error.what();
+    }
+    if (!what.empty()) {
+      if (why_not.empty() && KeepsTopology(resized, input, what, &why_not)) {
+        const bool smaller = what == "decimation";
+        prepared.reduced = smaller;
+        prepared.refined = !smaller;
+        prepared.method = smaller ? "decimated" : "subdivided";
+        prepared.mesh = std::move(resized);
+      } else {
+        prepared.fallback = why_not + "; used as is";
+      }
+    }
+    const Topology output = TopologyOf(prepared.mesh);
+    prepared.output_genus = output.genus;
+    prepared.output_parts = output.parts;
+  } else {
     prepared.repaired = true;
-    rebuild = true;
+    prepared.method = "voxel remesh";
+    const Topology input = TopologyOf(mesh);
+    prepared.input_genus = input.genus;
+    prepared.input_parts = input.parts;
+    VoxelRemeshOptions remesh = options.remesh;
     remesh.target_vertices = options.target_vertices > 0
                                  ? options.target_vertices
                                  : std::clamp(ReferencedVertices(mesh), 5000, 2000000);
-  } else if (options.target_vertices > 0 && usable->NumVertices() > options.target_vertices) {
-    prepared.reduced = true;
-    rebuild = true;
-    remesh.target_vertices = options.target_vertices;
-  } else if (usable->NumVertices() < options.min_vertices) {
-    prepared.refined = true;
-    rebuild = true;
-    remesh.target_vertices = options.target_vertices > 0 ? options.target_vertices : 5000;
-  }
-
-  if (!rebuild) {
-    prepared.mesh = *usable;
-  } else {
     VoxelRemeshResult rebuilt;
     try {
-      rebuilt = RemeshByVoxels(usable ? *usable : mesh, remesh);
+      rebuilt = RemeshByVoxels(mesh, remesh);
     } catch (const std::invalid_argument& error) {
       // "RemeshByVoxels: the mesh ..." -> "SOURCE: the mesh ...".
       std::string message = error.what();
@@ -467,6 +537,9 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     prepared.remesh_spacing = rebuilt.spacing;
     prepared.remesh_closing_radius = rebuilt.closing_radius;
     prepared.num_parts_dropped = rebuilt.num_parts_dropped;
+    const Topology output = TopologyOf(prepared.mesh);
+    prepared.output_genus = output.genus;
+    prepared.output_parts = output.parts;
   }
   prepared.output_vertices = prepared.mesh.NumVertices();
   prepared.output_faces = prepared.mesh.NumFaces();

@@ -1,7 +1,9 @@
 // Copyright poseinit authors. Meshes made fit for the skeleton: broken
 // analytic shapes (holes, several parts, non-manifold edges) come back
-// closed with the right volume; large ones come back near the target size
-// and on the true surface; real meshes give skeleton trees.
+// closed with the right volume; large ones come back near the target size,
+// on the true surface and with the input's topology (generated bodies with
+// hands and arms millimetres from the body keep every limb); small ones are
+// subdivided; real meshes give skeleton trees.
 #include "poseinit/pipeline/mesh_prep.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -18,6 +21,8 @@
 #include <vector>
 
 #include "../visualhull/test_meshes.h"
+#include "poseinit/core/disjoint_sets.h"
+#include "poseinit/pipeline/mesh_decimate.h"
 #include "poseinit/skeleton/mcf_skeleton.h"
 #include "poseinit/skeleton/skeleton_tree.h"
 #include "poseinit/visualhull/mesh_check.h"
@@ -374,6 +379,390 @@ TEST(MeshPrepTest, SharedMeshesGiveSkeletonTreesAfterPreparation) {
   if (found == 0) {
     GTEST_SKIP() << "no shared meshes under " << root << " (POSEINIT_SHARED_DATA)";
   }
+}
+
+// Distance from p to the triangle abc (Ericson, Real-Time Collision
+// Detection, 5.1.5: the closest point by Voronoi regions).
+double DistanceToTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + d1 / (d1 - d3) * ab)).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    return (p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  }
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0)) return std::min({ap.norm(), bp.norm(), cp.norm()});
+  return (p - (a + vb / denom * ab + vc / denom * ac)).norm();
+}
+
+/// The mesh cut into parts by removing every face with a vertex inside one
+/// of the balls (`radius` around each centre): per vertex, the part of the
+/// faces left (-1 for a vertex of none). Balls at the shoulders and hips
+/// cut a body into its four limbs and the trunk with the head, unless a
+/// limb is joined to the body elsewhere (then fewer parts).
+std::vector<int> PartsOutsideBalls(const TriangleMesh& mesh,
+                                   const std::vector<Eigen::Vector3d>& centres, double radius,
+                                   int* num_parts) {
+  const int n = mesh.NumVertices();
+  std::vector<bool> outside(n, true);
+  for (int v = 0; v < n; ++v) {
+    for (const Eigen::Vector3d& centre : centres) {
+      if ((mesh.vertices.row(v).transpose() - centre).norm() < radius) outside[v] = false;
+    }
+  }
+  std::vector<int> parent(n);
+  for (int v = 0; v < n; ++v) parent[v] = v;
+  std::vector<bool> used(n, false);
+  for (int f = 0; f < mesh.NumFaces(); ++f) {
+    const int a = mesh.faces(f, 0), b = mesh.faces(f, 1), c = mesh.faces(f, 2);
+    if (!outside[a] || !outside[b] || !outside[c]) continue;
+    used[a] = used[b] = used[c] = true;
+    for (const int other : {b, c}) {
+      const int ra = FindRoot(parent, a), ro = FindRoot(parent, other);
+      if (ra != ro) parent[std::max(ra, ro)] = std::min(ra, ro);
+    }
+  }
+  std::map<int, int> part_of_root;
+  std::vector<int> part(n, -1);
+  for (int v = 0; v < n; ++v) {
+    if (!used[v]) continue;
+    const int root = FindRoot(parent, v);
+    const auto found = part_of_root.emplace(root, static_cast<int>(part_of_root.size()));
+    part[v] = found.first->second;
+  }
+  *num_parts = static_cast<int>(part_of_root.size());
+  return part;
+}
+
+/// The part of the vertex nearest to `point`.
+int PartAt(const TriangleMesh& mesh, const std::vector<int>& part, const Eigen::Vector3d& point) {
+  int best = -1;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < mesh.NumVertices(); ++v) {
+    const double d = (mesh.vertices.row(v).transpose() - point).norm();
+    if (part[v] >= 0 && d < best_distance) {
+      best_distance = d;
+      best = part[v];
+    }
+  }
+  return best;
+}
+
+/// The smallest distance from a vertex of part `from` (those that
+/// `select` accepts) to a face of part `to` (all three vertices in it);
+/// `reach` when none is nearer than that (faces are bucketed in cells of
+/// `reach`).
+template <typename Select>
+double GapBetweenParts(const TriangleMesh& mesh, const std::vector<int>& part, int from, int to,
+                       double reach, Select select) {
+  double gap = reach;
+  std::map<std::array<int, 3>, std::vector<int>> cells;
+  auto cell_of = [reach](const Eigen::Vector3d& p) {
+    return std::array<int, 3>{static_cast<int>(std::floor(p.x() / reach)),
+                              static_cast<int>(std::floor(p.y() / reach)),
+                              static_cast<int>(std::floor(p.z() / reach))};
+  };
+  for (int f = 0; f < mesh.NumFaces(); ++f) {
+    if (part[mesh.faces(f, 0)] != to || part[mesh.faces(f, 1)] != to ||
+        part[mesh.faces(f, 2)] != to) {
+      continue;
+    }
+    Eigen::Vector3d lo = mesh.vertices.row(mesh.faces(f, 0)).transpose(), hi = lo;
+    for (int k = 1; k < 3; ++k) {
+      lo = lo.cwiseMin(mesh.vertices.row(mesh.faces(f, k)).transpose());
+      hi = hi.cwiseMax(mesh.vertices.row(mesh.faces(f, k)).transpose());
+    }
+    const std::array<int, 3> first = cell_of(lo.array() - reach);
+    const std::array<int, 3> last = cell_of(hi.array() + reach);
+    for (int i = first[0]; i <= last[0]; ++i)
+      for (int j = first[1]; j <= last[1]; ++j)
+        for (int k = first[2]; k <= last[2]; ++k) cells[{i, j, k}].push_back(f);
+  }
+  for (int v = 0; v < mesh.NumVertices(); ++v) {
+    const Eigen::Vector3d p = mesh.vertices.row(v).transpose();
+    if (part[v] != from || !select(p)) continue;
+    const auto found = cells.find(cell_of(p));
+    if (found == cells.end()) continue;
+    for (const int f : found->second) {
+      gap = std::min(gap, DistanceToTriangle(p, mesh.vertices.row(mesh.faces(f, 0)).transpose(),
+                                             mesh.vertices.row(mesh.faces(f, 1)).transpose(),
+                                             mesh.vertices.row(mesh.faces(f, 2)).transpose()));
+    }
+  }
+  return gap;
+}
+
+/// Genus (total) and parts from the face array (Euler characteristic).
+std::pair<int, int> GenusAndParts(const TriangleMesh& mesh) {
+  const MeshTopology topology = AnalyzeMesh(mesh);
+  return {(2 * topology.num_components - topology.euler_characteristic) / 2,
+          topology.num_components};
+}
+
+// A generated body standing with its arms hanging a few millimetres from
+// the body (a scan's rest pose), fine enough (a 5 mm grid, a blend under
+// 1 mm) that the gaps are open in the mesh itself.
+struct NarrowGapBody {
+  SyntheticHuman human;
+  /// Per side (left, right): the hand (below the wrist) to the rest of the
+  /// body, the rest of the arm (outside a ball at the shoulder) to the
+  /// body, metres (at most kGapReach); 0 when the arm touches the body.
+  std::array<double, 2> hand_gap = {0, 0};
+  std::array<double, 2> arm_gap = {0, 0};
+};
+
+constexpr double kGapReach = 0.01;
+
+NarrowGapBody MakeNarrowGapBody(const BodyPose& pose) {
+  SyntheticHumanOptions options;
+  options.height = 1.0;
+  options.grid_spacing = 0.003;
+  options.blend = 0.0005;
+  NarrowGapBody body;
+  body.human = MakeSyntheticHuman(pose, BodyShape(), options);
+  const SyntheticHuman& human = body.human;
+  // Cut at the shoulders: each arm is a part unless it touches the body.
+  int num_parts = 0;
+  const std::vector<int> part = PartsOutsideBalls(
+      human.mesh, {human.FindJoint("left_shoulder"), human.FindJoint("right_shoulder")},
+      0.06 * human.height, &num_parts);
+  const int trunk = PartAt(human.mesh, part, human.FindExtremity("head").tip);
+  for (int s = 0; s < 2; ++s) {
+    const std::string side = s == 0 ? "left" : "right";
+    const int arm = PartAt(human.mesh, part, human.FindExtremity(side + "_hand").tip);
+    if (arm == trunk) continue;
+    const double wrist = human.FindJoint(side + "_wrist").dot(human.up);
+    body.hand_gap[s] = GapBetweenParts(human.mesh, part, arm, trunk, kGapReach,
+                                       [&](const Eigen::Vector3d& p) {
+                                         return p.dot(human.up) < wrist;
+                                       });
+    body.arm_gap[s] = GapBetweenParts(human.mesh, part, arm, trunk, kGapReach,
+                                      [&](const Eigen::Vector3d& p) {
+                                        return p.dot(human.up) >= wrist;
+                                      });
+  }
+  return body;
+}
+
+// For every extremity, the leaf of `tree` nearest to its true tip; true
+// when each is within `tolerance` and no two extremities share one.
+bool OneLeafPerExtremity(const WeightedTree& tree, const SyntheticHuman& human, double tolerance,
+                         std::string* why) {
+  const std::vector<Eigen::Vector3d> leaves = LeafPositions(tree);
+  std::vector<int> used(leaves.size(), 0);
+  bool ok = true;
+  for (const Extremity& extremity : human.extremities) {
+    int best = -1;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < leaves.size(); ++i) {
+      const double d = (leaves[i] - extremity.tip).norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = static_cast<int>(i);
+      }
+    }
+    *why += extremity.name + " " + std::to_string(best_distance / human.height) + " h; ";
+    if (best < 0 || best_distance > tolerance || used[best]++) ok = false;
+  }
+  *why += std::to_string(leaves.size()) + " leaves";
+  return ok;
+}
+
+// Some candidate tree of the prepared mesh's skeleton has one leaf per
+// extremity, near its true tip (within 0.1 of the height, the scoring
+// tolerance).
+void ExpectLeafPerLimb(const TriangleMesh& mesh, const SyntheticHuman& human,
+                       const std::string& what) {
+  const CurveSkeleton skeleton = ComputeCurveSkeleton(mesh.vertices, mesh.faces);
+  const std::vector<SkeletonTree> trees = SkeletonToTrees(skeleton);
+  bool found = false;
+  std::string report;
+  for (const SkeletonTree& tree : trees) {
+    std::string why;
+    if (OneLeafPerExtremity(tree.tree, human, 0.1 * human.height, &why)) found = true;
+    report += "\n  " + why;
+  }
+  std::cout << what << ": " << trees.size() << " candidate(s):" << report << "\n";
+  EXPECT_TRUE(found) << what << ": no candidate tree has a leaf near every extremity:" << report;
+}
+
+// The left hand 2.5 mm from the (abducted) left thigh, the right arm 3 mm
+// from the trunk, on a 1 m subject of 100k vertices (a 3 mm grid). A voxel
+// re-extraction at 5000 vertices (a 6 mm grid) joins both; the edge
+// collapse keeps the genus, the one part and a skeleton branch per limb.
+TEST(MeshPrepTest, NarrowGapsSurviveTheReduction) {
+  BodyPose pose;
+  pose.left_arm.shoulder_abduction = 8;
+  pose.left_leg.hip_abduction = 23;
+  pose.right_arm.shoulder_abduction = 4.5;
+  const NarrowGapBody body = MakeNarrowGapBody(pose);
+  const SyntheticHuman& human = body.human;
+  std::cout << "left hand " << 1000 * body.hand_gap[0] << " mm from the thigh, right arm "
+            << 1000 * body.arm_gap[1] << " mm from the trunk, " << human.mesh.NumVertices()
+            << " vertices\n";
+  ASSERT_GE(body.hand_gap[0], 0.002);
+  ASSERT_LE(body.hand_gap[0], 0.005);
+  ASSERT_GE(body.arm_gap[1], 0.002);
+  ASSERT_LE(body.arm_gap[1], 0.0045);
+  const std::pair<int, int> input = GenusAndParts(human.mesh);
+  ASSERT_EQ(input, std::make_pair(0, 1)) << "the limbs must be apart in the input";
+  ASSERT_GT(human.mesh.NumVertices(), 5000);
+
+  const PreparedMesh prepared = PrepareMeshForSkeleton(human.mesh, "narrow gaps", MeshPrepOptions());
+  std::cout << "prepared: " << prepared.method << ", " << prepared.input_vertices << " -> "
+            << prepared.output_vertices << " vertices in " << 1000 * prepared.seconds << " ms\n";
+  EXPECT_TRUE(prepared.reduced);
+  EXPECT_FALSE(prepared.repaired);
+  EXPECT_EQ(prepared.method, "decimated");
+  EXPECT_TRUE(prepared.fallback.empty()) << prepared.fallback;
+  EXPECT_LE(prepared.output_vertices, 5000);
+  EXPECT_GE(prepared.output_vertices, 1000);
+  EXPECT_TRUE(PassesPreconditions(prepared.mesh));
+  EXPECT_EQ(GenusAndParts(prepared.mesh), input);
+  EXPECT_EQ(prepared.input_genus, 0);
+  EXPECT_EQ(prepared.output_genus, 0);
+  EXPECT_EQ(prepared.input_parts, 1);
+  EXPECT_EQ(prepared.output_parts, 1);
+  ExpectLeafPerLimb(prepared.mesh, human, "decimated");
+
+  // A smaller target keeps them too.
+  MeshPrepOptions small;
+  small.target_vertices = 2500;
+  const PreparedMesh smaller = PrepareMeshForSkeleton(human.mesh, "narrow gaps", small);
+  EXPECT_EQ(smaller.method, "decimated");
+  EXPECT_LE(smaller.output_vertices, 2500);
+  EXPECT_EQ(GenusAndParts(smaller.mesh), input);
+  ExpectLeafPerLimb(smaller.mesh, human, "decimated to 2500");
+
+  // What the voxel re-extraction would have made (for the record).
+  const VoxelRemeshResult voxels = RemeshByVoxels(human.mesh);
+  const std::pair<int, int> voxel_topology = GenusAndParts(voxels.mesh);
+  std::cout << "voxel remesh at 5000: genus " << voxel_topology.first << ", "
+            << voxel_topology.second << " part(s)\n";
+}
+
+// Decimation is deterministic: the same bytes twice.
+TEST(MeshPrepTest, DecimationIsDeterministic) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("walking"), BodyShape());
+  DecimateOptions options;
+  options.target_vertices = 3000;
+  auto start = std::chrono::steady_clock::now();
+  const TriangleMesh first = DecimateMesh(human.mesh, options);
+  std::cout << "DecimateMesh " << human.mesh.NumVertices() << " -> 3000: " << 1000 * Seconds(start) << " ms\n";
+  for (const double aspect : {0.0, 20.0}) {
+    for (const double normal : {60.0, 180.0}) {
+      DecimateOptions o = options;
+      o.max_aspect_ratio = aspect;
+      o.max_normal_deviation_degrees = normal;
+      start = std::chrono::steady_clock::now();
+      DecimateMesh(human.mesh, o);
+      std::cout << "  aspect " << aspect << " normal " << normal << ": " << 1000 * Seconds(start) << " ms\n";
+    }
+  }
+  start = std::chrono::steady_clock::now();
+  AnalyzeMesh(human.mesh);
+  std::cout << "  AnalyzeMesh " << 1000 * Seconds(start) << " ms\n";
+  start = std::chrono::steady_clock::now();
+  CheckSkeletonPreconditions(human.mesh.vertices, human.mesh.faces);
+  std::cout << "  preconditions " << 1000 * Seconds(start) << " ms\n";
+  const TriangleMesh second = DecimateMesh(human.mesh, options);
+  EXPECT_EQ(first.NumVertices(), 3000);
+  EXPECT_TRUE(first.vertices == second.vertices);
+  EXPECT_TRUE(first.faces == second.faces);
+  // Every kept vertex is an input vertex, unmoved.
+  int unmoved = 0;
+  for (int v = 0; v < first.NumVertices(); ++v) {
+    for (int w = 0; w < human.mesh.NumVertices(); ++w) {
+      if (first.vertices.row(v) == human.mesh.vertices.row(w)) {
+        ++unmoved;
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(unmoved, first.NumVertices());
+}
+
+// A torus (genus 1) reduced keeps its hole; so does one refined.
+TEST(MeshPrepTest, TorusKeepsItsGenus) {
+  auto torus = [](int nu, int nv) {
+    TriangleMesh mesh;
+    mesh.vertices.resize(nu * nv, 3);
+    mesh.faces.resize(2 * nu * nv, 3);
+    for (int i = 0; i < nu; ++i) {
+      for (int j = 0; j < nv; ++j) {
+        const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
+        mesh.vertices.row(i * nv + j) << (1 + 0.3 * std::cos(v)) * std::cos(u),
+            (1 + 0.3 * std::cos(v)) * std::sin(u), 0.3 * std::sin(v);
+        const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
+                  d = i * nv + (j + 1) % nv;
+        mesh.faces.row(2 * a) << a, b, c;
+        mesh.faces.row(2 * a + 1) << a, c, d;
+      }
+    }
+    return mesh;
+  };
+  const TriangleMesh large = torus(200, 60);  // 12000 vertices
+  ASSERT_TRUE(PassesPreconditions(large));
+  ASSERT_EQ(GenusAndParts(large), std::make_pair(1, 1));
+  const PreparedMesh reduced = PrepareMeshForSkeleton(large, "torus", MeshPrepOptions());
+  EXPECT_EQ(reduced.method, "decimated");
+  EXPECT_EQ(GenusAndParts(reduced.mesh), std::make_pair(1, 1));
+  EXPECT_EQ(reduced.input_genus, 1);
+  EXPECT_EQ(reduced.output_genus, 1);
+  const TriangleMesh small = torus(20, 8);  // 160 vertices
+  const PreparedMesh refined = PrepareMeshForSkeleton(small, "torus", MeshPrepOptions());
+  EXPECT_EQ(refined.method, "subdivided");
+  EXPECT_TRUE(refined.refined);
+  EXPECT_GE(refined.output_vertices, 1000);
+  EXPECT_EQ(GenusAndParts(refined.mesh), std::make_pair(1, 1));
+  EXPECT_TRUE(PassesPreconditions(refined.mesh));
+}
+
+// A coarse generated body (a T-pose on a 6 cm grid, 685 vertices) is
+// subdivided to at least min_vertices (1000): the input's vertices stay first and unmoved, the
+// surface is the same (midpoints of flat faces: the volume is unchanged),
+// and the skeleton has a leaf per limb, with either scheme.
+TEST(MeshPrepTest, CoarseBodyIsSubdividedOnItsOwnSurface) {
+  SyntheticHumanOptions options;
+  options.grid_spacing = 0.035;
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("tpose"), BodyShape(), options);
+  std::cout << "coarse body: " << human.mesh.NumVertices() << " vertices\n";
+  const MeshPrepOptions defaults;
+  ASSERT_LT(human.mesh.NumVertices(), defaults.min_vertices);
+  ASSERT_TRUE(PassesPreconditions(human.mesh));
+  const PreparedMesh prepared = PrepareMeshForSkeleton(human.mesh, "coarse", defaults);
+  EXPECT_TRUE(prepared.refined);
+  EXPECT_FALSE(prepared.reduced);
+  EXPECT_EQ(prepared.method, "subdivided");
+  EXPECT_GE(prepared.output_vertices, 1000);
+  EXPECT_EQ(GenusAndParts(prepared.mesh), GenusAndParts(human.mesh));
+  ASSERT_GE(prepared.mesh.NumVertices(), human.mesh.NumVertices());
+  EXPECT_TRUE(prepared.mesh.vertices.topRows(human.mesh.NumVertices()) == human.mesh.vertices);
+  EXPECT_NEAR(MeshVolume(prepared.mesh), MeshVolume(human.mesh),
+              1e-9 * std::abs(MeshVolume(human.mesh)));
+  ExpectLeafPerLimb(prepared.mesh, human, "subdivided");
+  MeshPrepOptions loop = defaults;
+  loop.subdivision = SubdivisionScheme::kLoop;
+  ExpectLeafPerLimb(PrepareMeshForSkeleton(human.mesh, "coarse", loop).mesh, human, "loop");
+  // 0: never refine.
+  MeshPrepOptions never = defaults;
+  never.min_vertices = 0;
+  const PreparedMesh kept = PrepareMeshForSkeleton(human.mesh, "coarse", never);
+  EXPECT_EQ(kept.method, "as is");
+  EXPECT_FALSE(kept.refined);
+  EXPECT_EQ(kept.output_vertices, human.mesh.NumVertices());
 }
 
 }  // namespace

@@ -1,12 +1,16 @@
 // Copyright poseinit authors. Meshes made fit for the curve skeleton: CGAL's
 // flow needs a closed, 2-manifold, single-component triangle mesh and costs
-// about 40 us per vertex, so a user's mesh is checked, and rebuilt from a
-// voxel grid when it is broken (--repair) or larger than needed.
+// about 40 us per vertex, so a user's mesh is checked, rebuilt from a voxel
+// grid when it is broken (--repair), decimated by edge collapse when larger
+// than needed and subdivided when too coarse. Resizing never changes the
+// topology: a voxel re-extraction did (arms hanging a few millimetres from
+// the trunk fused with it, and the skeleton had no arms).
 #pragma once
 
 #include <array>
 #include <string>
 
+#include "poseinit/pipeline/mesh_decimate.h"
 #include "poseinit/visualhull/mesh.h"
 
 namespace poseinit {
@@ -88,18 +92,23 @@ struct MeshPrepOptions {
   /// instead of refusing them. A mesh whose only fault is unreferenced
   /// vertices just loses them.
   bool repair = false;
-  /// Meshes with more vertices are re-extracted from a voxel grid at about
-  /// this many (>= 100; 0: never reduce). Also the size of a repaired mesh
-  /// (0: the larger of 5000 and the number of vertices the input's faces
-  /// use, at most 2000000).
+  /// Meshes with more vertices are decimated by edge collapse to this many
+  /// (DecimateMesh; >= 100; 0: never reduce): the skeleton's cost grows
+  /// with the vertices, its shape does not need more. Also the size of a
+  /// repaired mesh (0: the larger of 5000 and the number of vertices the
+  /// input's faces use, at most 2000000).
   int target_vertices = 5000;
-  /// Closed meshes with fewer vertices are re-extracted at target_vertices
-  /// (or 5000 when that is 0) too: the flow needs a few hundred triangles
-  /// per limb (a 180-vertex game mesh gave 2 leaves as is, 5 refined).
-  /// 0: never refine.
+  /// Meshes with fewer vertices are subdivided (SubdivideMesh) until they
+  /// have at least this many: the flow needs a few hundred triangles per
+  /// limb (a 180-vertex game mesh gave 2 leaves as is). 0: never refine.
   int min_vertices = 1000;
-  /// Everything of the voxel remesh but its target (which comes from
+  /// How a small mesh is subdivided.
+  SubdivisionScheme subdivision = SubdivisionScheme::kMidpoint;
+  /// Everything of the decimation but its target (which comes from
   /// target_vertices).
+  DecimateOptions decimate;
+  /// Everything of the voxel remesh (of a repair) but its target (which
+  /// comes from target_vertices).
   VoxelRemeshOptions remesh;
 
   /// True when the options are usable; otherwise false with the offending
@@ -113,10 +122,26 @@ struct PreparedMesh {
   TriangleMesh mesh;
   /// Rebuilt because the input failed the preconditions.
   bool repaired = false;
-  /// Re-extracted because the input had more than target_vertices vertices.
+  /// Made smaller because the input had more than target_vertices vertices.
   bool reduced = false;
-  /// Re-extracted because the input had fewer than min_vertices vertices.
+  /// Made finer because the input had fewer than min_vertices vertices.
   bool refined = false;
+  /// What was done: "as is", "decimated", "subdivided" or "voxel remesh"
+  /// (the repair). "as is" also when unreferenced vertices were dropped,
+  /// and when a resize was undone (see `fallback`).
+  std::string method = "as is";
+  /// Why a decimation or subdivision was undone and the input used as is
+  /// (it would have changed the genus or the parts, or failed the
+  /// preconditions); empty when none was.
+  std::string fallback;
+  /// Genus (total over the parts, from the Euler characteristic: (2 parts
+  /// - V + E - F) / 2) and connected parts of the input and of the
+  /// prepared mesh. The genus is -1 where it is not defined (a mesh that is
+  /// not closed and 2-manifold). Equal unless the mesh was repaired.
+  int input_genus = -1;
+  int input_parts = 0;
+  int output_genus = -1;
+  int output_parts = 0;
   /// Unreferenced vertices removed (the lightest repair).
   int num_unreferenced_removed = 0;
   /// The input's precondition message ("open (boundary edges): ..."),
@@ -138,8 +163,11 @@ struct PreparedMesh {
 
 /// Makes `mesh` fit for ComputeCurveSkeleton. A mesh that passes the
 /// preconditions with at most options.target_vertices vertices is used as
-/// is; one that passes with more is re-extracted at target_vertices
-/// (reduced), one with fewer than min_vertices likewise (refined). One that fails is refused without options.repair:
+/// is; one that passes with more is decimated to target_vertices
+/// (reduced), one with fewer than min_vertices is subdivided (refined).
+/// Either is undone (the input used as is, `fallback` says why) when the
+/// result's genus or number of parts differs from the input's or it fails
+/// the preconditions. One that fails is refused without options.repair:
 /// std::invalid_argument "SOURCE: the mesh is <precondition message> (the
 /// skeleton needs a closed, 2-manifold, single-component triangle mesh;
 /// --repair rebuilds one)"; with repair it is rebuilt by RemeshByVoxels.
