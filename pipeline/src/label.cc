@@ -14,6 +14,7 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include "poseinit/core/alignment_check.h"
@@ -901,63 +902,117 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
                         LabelResult* result) {
   const double given_height = result->subject.height_estimated ? 0.0 : result->subject.height;
   const LabelResult start = *result;
-  std::optional<LabelResult> best;
-  std::vector<std::pair<Eigen::Vector3d, double>> fits;  // up, relative cost
+  std::vector<SubjectInfo::UpFit> fits;
   std::string first_error;
   std::map<std::string, double> stage_ms;
-  std::vector<Eigen::Vector3d> ups = UpCandidates(mesh, start.subject.up);
-  const size_t num_candidates = ups.size();
-  for (size_t u = 0; u < ups.size(); ++u) {
-    const Eigen::Vector3d up = ups[u];
-    LabelResult trial = start;
-    trial.subject.up = up;
-    trial.subject.height = given_height;
-    trial.subject.height_estimated = false;
+  // The stages after the skeleton under `up`; false (the error kept) when
+  // they throw.
+  const auto label_under = [&](const Eigen::Vector3d& up, LabelResult* trial,
+                               SubjectInfo::UpFit* fit) {
+    *trial = start;
+    trial->subject.up = up;
+    trial->subject.height = given_height;
+    trial->subject.height_estimated = false;
     try {
-      LabelFromSkeleton(mesh, options, &trial);
+      LabelFromSkeleton(mesh, options, trial);
     } catch (const std::invalid_argument& error) {
       if (first_error.empty()) first_error = error.what();
-      continue;
+      return false;
     }
-    for (size_t i = start.timings_ms.size(); i < trial.timings_ms.size(); ++i) {
-      stage_ms[trial.timings_ms[i].first] += trial.timings_ms[i].second;
+    for (size_t i = start.timings_ms.size(); i < trial->timings_ms.size(); ++i) {
+      stage_ms[trial->timings_ms[i].first] += trial->timings_ms[i].second;
     }
-    fits.push_back({up, trial.confidence.relative_cost});
-    // Strictly less: of equal fits the earlier candidate (+Y first) wins.
-    if (!best || trial.confidence.relative_cost < best->confidence.relative_cost) {
+    fit->up = up;
+    fit->relative_cost = trial->confidence.relative_cost;
+    fit->poor_fit = trial->confidence.poor_fit;
+    fit->ground_contacts = !trial->contact_leaves.empty();
+    fits.push_back(*fit);
+    return true;
+  };
+  // The order of fits (kSameUpDegrees' comment in label.h): less is better.
+  const auto kind = [](const SubjectInfo::UpFit& f) {
+    return std::make_pair(f.poor_fit, f.ground_contacts);
+  };
+  const auto key = [&](const SubjectInfo::UpFit& f) {
+    return std::make_pair(kind(f), f.relative_cost);
+  };
+  std::optional<LabelResult> best;
+  SubjectInfo::UpFit best_fit;
+  for (const Eigen::Vector3d& up : UpCandidates(mesh, start.subject.up)) {
+    LabelResult trial;
+    SubjectInfo::UpFit fit;
+    if (!label_under(up, &trial, &fit)) continue;
+    if (!best || key(fit) < key(best_fit)) {
       best = std::move(trial);
-    }
-    // Then the body's own axis, from between the feet to the head, of the
-    // best fit over the candidates above: a subject tilted off the axes
-    // (or whose principal axes are not its height: arms spread) is fitted
-    // once more under it.
-    if (u + 1 == num_candidates && best) {
-      const PartLabel* head = best->Find("head");
-      const PartLabel* left = best->Find("left_foot");
-      const PartLabel* right = best->Find("right_foot");
-      if (head && head->found && left && left->found && right && right->found) {
-        const Eigen::Vector3d axis =
-            (head->position - 0.5 * (left->position + right->position)).normalized();
-        const double same = std::cos(kSameUpDegrees * M_PI / 180.0);
-        bool near = false;
-        for (const Eigen::Vector3d& other : ups) near = near || other.dot(axis) > same;
-        if (axis.allFinite() && !near) ups.push_back(axis);
-      }
+      best_fit = fit;
     }
   }
   if (!best) throw std::invalid_argument(first_error);
+  // The fits tell the head's end from the feet's, but hardly a tilt: under
+  // an up 30-60 degrees off a body's, the up prior still admits the right
+  // labels and the fit costs as much (on the real corpus tilted by 20-30
+  // degrees, the least cost's up was a median 25 and up to 70 degrees off
+  // the truth). The trunk of that fit, from the crotch's vertex (or the
+  // feet's, where the crotch was deleted) to the torso's, was a median 4
+  // and at most 25 degrees off: it is the up, or
+  // the coordinate axis within kSnapUpDegrees of it (exporters' frames), and
+  // the stages run once more under it unless it is the up already; kept
+  // unless its fit is of a worse kind (poor, or on ground contacts). Up to
+  // three times, as the trunk of a fit under a better up is nearer the
+  // body's.
+  for (int round = 0; round < 3; ++round) {
+    // The crotch's vertex, or where the model deleted it (contracted into
+    // the torso), between the feet found.
+    const PartLabel* torso = best->Find("torso");
+    const PartLabel* crotch = best->Find("crotch");
+    std::optional<Eigen::Vector3d> bottom;
+    if (crotch && crotch->found) {
+      bottom = crotch->position;
+    } else {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int feet = 0;
+      for (const char* name : {"left_foot", "right_foot"}) {
+        const PartLabel* foot = best->Find(name);
+        if (foot && foot->found) {
+          sum += foot->position;
+          ++feet;
+        }
+      }
+      if (feet > 0) bottom = sum / feet;
+    }
+    if (!torso || !torso->found || !bottom || !((torso->position - *bottom).norm() > 0)) break;
+    Eigen::Vector3d trunk = (torso->position - *bottom).normalized();
+    int axis = 0;
+    trunk.cwiseAbs().maxCoeff(&axis);
+    if (std::abs(trunk[axis]) > std::cos(kSnapUpDegrees * M_PI / 180.0)) {
+      trunk = Eigen::Vector3d::Unit(axis) * (trunk[axis] > 0 ? 1.0 : -1.0);
+    }
+    if (trunk.dot(best->subject.up) >= std::cos(1.0 * M_PI / 180.0)) break;
+    LabelResult trial;
+    SubjectInfo::UpFit fit;
+    if (!label_under(trunk, &trial, &fit) || kind(best_fit) < kind(fit)) break;
+    best = std::move(trial);
+    best_fit = fit;
+  }
   SubjectInfo& subject = best->subject;
   subject.up_source = "estimated";
+  subject.up_fits = fits;
+  // The runner-up: the best fit under an up far from the winner's; the
+  // estimate is uncertain when it is of the same kind (poor or not, on
+  // ground contacts or not) and within kUpAmbiguousMargin.
   const double same = std::cos(kOtherUpDegrees * M_PI / 180.0);
-  for (const auto& [up, relative] : fits) {
-    if (up.dot(subject.up) > same) continue;
-    if (relative < subject.up_runner_up_relative_cost) {
-      subject.up_runner_up = up;
-      subject.up_runner_up_relative_cost = relative;
-    }
+  std::optional<SubjectInfo::UpFit> runner_up;
+  for (const SubjectInfo::UpFit& fit : fits) {
+    if (fit.up.dot(subject.up) > same) continue;
+    if (!runner_up || key(fit) < key(*runner_up)) runner_up = fit;
   }
-  subject.up_ambiguous = subject.up_runner_up_relative_cost - best->confidence.relative_cost <
-                         kUpAmbiguousMargin;
+  if (runner_up) {
+    subject.up_runner_up = runner_up->up;
+    subject.up_runner_up_relative_cost = runner_up->relative_cost;
+    subject.up_ambiguous = runner_up->poor_fit == best_fit.poor_fit &&
+                           runner_up->ground_contacts == best_fit.ground_contacts &&
+                           runner_up->relative_cost - best_fit.relative_cost < kUpAmbiguousMargin;
+  }
   // The stages after the skeleton took the time of all the trials.
   best->timings_ms.resize(start.timings_ms.size());
   for (const char* stage : {"tree", "align", "labels"}) {

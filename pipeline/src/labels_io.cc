@@ -349,6 +349,14 @@ Json LabelsJsonObject(const LabelResult& result) {
         {"up", other ? Json(Point(s.up_runner_up)) : Json(nullptr)},
         {"relative_cost", other ? Json(s.up_runner_up_relative_cost) : Json(nullptr)},
         {"ambiguous", s.up_ambiguous}};
+    Json tried = Json::array();
+    for (const SubjectInfo::UpFit& fit : s.up_fits) {
+      tried.push_back({{"up", Point(fit.up)},
+                       {"relative_cost", fit.relative_cost},
+                       {"poor_fit", fit.poor_fit},
+                       {"ground_contacts", fit.ground_contacts}});
+    }
+    json["subject"]["up_fits"] = tried;
   }
   Json timings = Json::object();
   double total = 0;

@@ -117,13 +117,20 @@ constexpr double kPoorFitRelativeCost = 0.45;
 
 /// Up estimation (LabelOptions::up unset and no up in the camera file): the
 /// candidate ups are, in order, the cameras' mean image up (silhouettes; +Y
-/// for a mesh), the coordinate axes both ways, the shape's principal axes
-/// both ways, and last the body axis (from between the feet to the head)
-/// of the best fit so far, each where it is more than kSameUpDegrees from
-/// every candidate before it. The stages after the skeleton (trees,
-/// alignment, labels, under the up prior) run once per candidate and the
-/// fit of least relative cost wins (the earlier of equal ones).
+/// for a mesh), the coordinate axes both ways and the shape's principal
+/// axes both ways, each where it is more than kSameUpDegrees from every
+/// candidate before it. The stages after the skeleton (trees,
+/// alignment, labels, under the up prior) run once per candidate; a
+/// fit that is not poor (LabelConfidence::poor_fit) wins over one that is,
+/// then one whose feet are on the tree's own leaves over one whose feet went
+/// to leaves added at the shape's ground contacts (under a wrong up a body
+/// has no leaf near its "floor", and bumps there fit the feet cheaply),
+/// then the least relative cost, then the earlier candidate. The winner's
+/// trunk (from the crotch's data vertex, or the feet's, to the torso's), or the coordinate
+/// axis within kSnapUpDegrees of it, is then the up, and the stages run
+/// once more under it: the fits tell head from feet, not a tilt.
 constexpr double kSameUpDegrees = 10.0;
+constexpr double kSnapUpDegrees = 15.0;
 /// The runner-up orientation is the best fit under an up at least this far
 /// from the winner's (a principal axis a few degrees off is the same up).
 constexpr double kOtherUpDegrees = 45.0;
@@ -184,6 +191,16 @@ struct SubjectInfo {
   Eigen::Vector3d up_runner_up = Eigen::Vector3d::Zero();
   double up_runner_up_relative_cost = std::numeric_limits<double>::infinity();
   bool up_ambiguous = false;
+  /// When estimated: every candidate up tried, in order, with its fit's
+  /// relative cost, whether that fit is poor and whether its feet went to
+  /// leaves at the shape's ground contacts (empty otherwise).
+  struct UpFit {
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();
+    double relative_cost = 0.0;
+    bool poor_fit = false;
+    bool ground_contacts = false;
+  };
+  std::vector<UpFit> up_fits;
   Eigen::Vector3d facing = Eigen::Vector3d::UnitZ();
   /// "option", "legs" (the feet on the ground and the knees' bend),
   /// "knees" (the knees alone, where short soles pointed away from them:
