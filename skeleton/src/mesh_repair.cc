@@ -254,19 +254,23 @@ double LostAreaFraction(const SkeletonMeshVertices& vertices, const SkeletonMesh
   return std::min(1.0, lost / input_area);
 }
 
-// Whether some vertex of `a` lies within `distance` of `b`'s surface or
-// inside `b` (closed).
-bool Touches(Part& a, Part& b, double distance) {
+// How two parts meet.
+enum class Contact { kApart, kNear, kOverlap };
+
+// kOverlap when some vertex of `a` lies inside `b` (closed), else kNear when
+// one lies within `distance` of `b`'s surface, else kApart.
+Contact Touches(Part& a, Part& b, double distance) {
   const CGAL::Bbox_3 box_a = PMP::bbox(a.mesh), box_b = PMP::bbox(b.mesh);
   for (int c = 0; c < 3; ++c) {
     if (box_a.min(c) > box_b.max(c) + distance || box_b.min(c) > box_a.max(c) + distance) {
-      return false;
+      return Contact::kApart;
     }
   }
   Tree& tree = TreeOf(b);
   std::unique_ptr<Inside> inside;
   if (b.closed) inside = std::make_unique<Inside>(tree);
   const double d2 = distance * distance;
+  Contact contact = Contact::kApart;
   for (const auto v : a.mesh.vertices()) {
     const Point& p = a.mesh.point(v);
     if (p.x() < box_b.xmin() - distance || p.x() > box_b.xmax() + distance ||
@@ -274,10 +278,12 @@ bool Touches(Part& a, Part& b, double distance) {
         p.z() < box_b.zmin() - distance || p.z() > box_b.zmax() + distance) {
       continue;
     }
-    if (CGAL::to_double(tree.squared_distance(p)) <= d2) return true;
-    if (inside && (*inside)(p) == CGAL::ON_BOUNDED_SIDE) return true;
+    if (inside && (*inside)(p) == CGAL::ON_BOUNDED_SIDE) return Contact::kOverlap;
+    if (contact == Contact::kApart && CGAL::to_double(tree.squared_distance(p)) <= d2) {
+      contact = Contact::kNear;
+    }
   }
-  return false;
+  return contact;
 }
 
 }  // namespace
@@ -544,14 +550,19 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   }
   std::vector<int> group(parts.size());
   std::iota(group.begin(), group.end(), 0);
+  std::vector<int> overlap_group = group;  // joined only by overlaps
   const double touch = options.touch_distance * diagonal;
   for (size_t a = 0; a < alive.size(); ++a) {
     for (size_t b = a + 1; b < alive.size(); ++b) {
       const int i = alive[a], j = alive[b];
-      if (Find(group, i) == Find(group, j)) continue;
-      if (Touches(parts[i], parts[j], touch) || Touches(parts[j], parts[i], touch)) {
-        Join(group, i, j);
+      if (Find(overlap_group, i) == Find(overlap_group, j)) continue;
+      Contact contact = Touches(parts[i], parts[j], touch);
+      if (contact != Contact::kOverlap) {
+        const Contact back = Touches(parts[j], parts[i], touch);
+        if (back != Contact::kApart) contact = back;
       }
+      if (contact != Contact::kApart) Join(group, i, j);
+      if (contact == Contact::kOverlap) Join(overlap_group, i, j);
     }
   }
   std::map<int, double> group_area;
@@ -587,6 +598,11 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   const double alpha = options.wrap_alpha * diagonal;
   const double offset = options.wrap_offset * diagonal;
   bool can_unite = !done && options.union_closed_parts;
+  if (can_unite) {
+    // A union is one part only when the kept parts overlap in one chain.
+    for (int i : kept) can_unite = can_unite && Find(overlap_group, i) == Find(overlap_group, kept[0]);
+    if (!can_unite) result.steps.push_back("no union of the parts (some only come close)");
+  }
   if (can_unite) {
     int rewrapped = 0;
     for (int i : kept) {

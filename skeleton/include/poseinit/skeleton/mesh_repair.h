@@ -43,7 +43,9 @@ struct MeshRepairOptions {
   bool union_closed_parts = true;
   /// Alpha of the wrap: the radius of the ball that may not pass between
   /// parts (gaps narrower than about twice this close), > 0. The wrap's
-  /// cost grows as alpha^-2 (0.006: about 0.4 s for a body).
+  /// cost grows as alpha^-2: on the 59-part GDQuest mannequin (diagonal
+  /// 2.1 m) 0.006 takes about 5-6 s and gives 10-12k vertices, 0.01 about
+  /// 2-3 s and 4-5k vertices but its skeleton misses the feet.
   double wrap_alpha = 0.006;
   /// Offset of the wrap from the input surface, > 0 and below wrap_alpha.
   double wrap_offset = 0.0004;
@@ -103,8 +105,12 @@ struct MeshRepairResult {
 /// and faces with the vertices of an earlier one, splits non-manifold edges
 /// and vertices (orients the soup consistently), fills every hole, drops
 /// flat parts and parts enclosed by others, orients every part outward, and
-/// when several closed parts remain merges the group that touches the
-/// largest part (by area) with one alpha wrap, dropping the rest. A mesh
+/// when several parts remain keeps the group of largest area of parts that
+/// touch (within options.touch_distance) and drops the rest. A group whose
+/// parts overlap in one chain is merged by its exact union (corefinement;
+/// open or self-intersecting parts are first wrapped alone), kept when it
+/// is one closed part with no more handles than its parts had; otherwise
+/// the group is merged by one alpha wrap (a remeshed surface). A mesh
 /// that already passes CheckSkeletonPreconditions is returned unchanged.
 /// Then measures the lost area. The same input gives the same output bytes.
 /// Throws std::invalid_argument ("mesh repair: ...") for an empty mesh,
