@@ -470,33 +470,58 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     prepared.input_genus = input.genus;
     prepared.input_parts = input.parts;
     prepared.mesh = *usable;
-    // Resize by topology-keeping edge collapse or subdivision (never by
-    // voxels: those join parts closer than a voxel and close handles).
-    TriangleMesh resized;
-    std::string what, why_not;
-    try {
-      if (options.target_vertices > 0 && usable->NumVertices() > options.target_vertices) {
-        DecimateOptions decimate = options.decimate;
-        decimate.target_vertices = options.target_vertices;
-        what = "decimation";
-        resized = DecimateMesh(*usable, decimate);
-      } else if (usable->NumVertices() < options.min_vertices) {
-        what = "subdivision";
-        resized = SubdivideMesh(*usable, options.min_vertices, options.subdivision);
+    // Resize by voxels when that keeps the topology (fast), else by edge
+    // collapse or subdivision, which keep it by construction (voxels join
+    // parts closer than a voxel and close handles).
+    const bool reduce =
+        options.target_vertices > 0 && usable->NumVertices() > options.target_vertices;
+    const bool refine = !reduce && usable->NumVertices() < options.min_vertices;
+    if ((reduce || refine) && options.voxels_first) {
+      VoxelRemeshOptions remesh = options.remesh;
+      remesh.target_vertices = options.target_vertices > 0 ? options.target_vertices : 5000;
+      std::string why_not;
+      try {
+        VoxelRemeshResult rebuilt = RemeshByVoxels(*usable, remesh);
+        if (rebuilt.mesh.NumFaces() > 0 &&
+            KeepsTopology(rebuilt.mesh, input, "the voxel re-extraction", &why_not)) {
+          prepared.reduced = reduce;
+          prepared.refined = refine;
+          prepared.method = "voxel remesh";
+          prepared.mesh = std::move(rebuilt.mesh);
+          prepared.remesh_spacing = rebuilt.spacing;
+          prepared.remesh_closing_radius = rebuilt.closing_radius;
+          prepared.num_parts_dropped = rebuilt.num_parts_dropped;
+        } else if (rebuilt.mesh.NumFaces() == 0) {
+          why_not = "the voxel re-extraction enclosed no volume";
+        }
+      } catch (const std::invalid_argument& error) {
+        why_not = std::string("the voxel re-extraction failed: ") + error.what();
       }
-    } catch (const std::invalid_argument& error) {
-      // A face OpenMesh refuses, which the preconditions rule out.
-      why_not = what + " failed: " + error.what();
+      if (prepared.method == "as is") prepared.fallback = why_not;
     }
-    if (!what.empty()) {
+    if ((reduce || refine) && prepared.method == "as is") {
+      const std::string what = reduce ? "the decimation" : "the subdivision";
+      TriangleMesh resized;
+      std::string why_not;
+      try {
+        if (reduce) {
+          DecimateOptions decimate = options.decimate;
+          decimate.target_vertices = options.target_vertices;
+          resized = DecimateMesh(*usable, decimate);
+        } else {
+          resized = SubdivideMesh(*usable, options.min_vertices, options.subdivision);
+        }
+      } catch (const std::invalid_argument& error) {
+        // A face OpenMesh refuses, which the preconditions rule out.
+        why_not = what + " failed: " + error.what();
+      }
       if (why_not.empty() && KeepsTopology(resized, input, what, &why_not)) {
-        const bool smaller = what == "decimation";
-        prepared.reduced = smaller;
-        prepared.refined = !smaller;
-        prepared.method = smaller ? "decimated" : "subdivided";
+        prepared.reduced = reduce;
+        prepared.refined = refine;
+        prepared.method = reduce ? "decimated" : "subdivided";
         prepared.mesh = std::move(resized);
       } else {
-        prepared.fallback = why_not + "; used as is";
+        prepared.fallback += (prepared.fallback.empty() ? "" : "; ") + why_not + "; used as is";
       }
     }
     const Topology output = TopologyOf(prepared.mesh);

@@ -102,6 +102,13 @@ struct MeshPrepOptions {
   /// have at least this many: the flow needs a few hundred triangles per
   /// limb (a 180-vertex game mesh gave 2 leaves as is). 0: never refine.
   int min_vertices = 1000;
+  /// Resize by a voxel re-extraction at target_vertices (or 5000 when that
+  /// is 0) first, kept when its genus and parts are the input's; decimate
+  /// or subdivide only when they are not. Faster (about 25 ms for a
+  /// 13k-vertex body where the decimation takes about 300 ms) but off: with
+  /// the same topology the voxels still lost a limb's branch (the shared
+  /// real meshes: 24 of 30 right with it, 25 without).
+  bool voxels_first = false;
   /// How a small mesh is subdivided.
   SubdivisionScheme subdivision = SubdivisionScheme::kMidpoint;
   /// Everything of the decimation but its target (which comes from
@@ -126,13 +133,15 @@ struct PreparedMesh {
   bool reduced = false;
   /// Made finer because the input had fewer than min_vertices vertices.
   bool refined = false;
-  /// What was done: "as is", "decimated", "subdivided" or "voxel remesh"
-  /// (the repair). "as is" also when unreferenced vertices were dropped,
-  /// and when a resize was undone (see `fallback`).
+  /// What was done: "as is", "voxel remesh" (a repair, or a resize that
+  /// kept the topology), "decimated" or "subdivided". "as is" also when
+  /// unreferenced vertices were dropped, and when every resize was refused
+  /// (see `fallback`).
   std::string method = "as is";
-  /// Why a decimation or subdivision was undone and the input used as is
-  /// (it would have changed the genus or the parts, or failed the
-  /// preconditions); empty when none was.
+  /// Why a resize tried was not kept ("the voxel re-extraction changed the
+  /// topology (genus 0, 1 part -> genus 2, 1 part)", then the decimation's
+  /// or subdivision's reason and "used as is" if that was refused too);
+  /// empty when the first one tried was kept.
   std::string fallback;
   /// Genus (total over the parts, from the Euler characteristic: (2 parts
   /// - V + E - F) / 2) and connected parts of the input and of the
@@ -164,10 +173,12 @@ struct PreparedMesh {
 /// Makes `mesh` fit for ComputeCurveSkeleton. A mesh that passes the
 /// preconditions with at most options.target_vertices vertices is used as
 /// is; one that passes with more is decimated to target_vertices
-/// (reduced), one with fewer than min_vertices is subdivided (refined).
-/// Either is undone (the input used as is, `fallback` says why) when the
-/// result's genus or number of parts differs from the input's or it fails
-/// the preconditions. One that fails is refused without options.repair:
+/// (reduced), one with fewer than min_vertices is subdivided (refined);
+/// with options.voxels_first a voxel re-extraction is tried first. Each
+/// is kept only when the result has the input's genus and number of parts
+/// and passes the preconditions; otherwise the next one is tried, and at
+/// last the input is used as is (`fallback` says why). One that fails is
+/// refused without options.repair:
 /// std::invalid_argument "SOURCE: the mesh is <precondition message> (the
 /// skeleton needs a closed, 2-manifold, single-component triangle mesh;
 /// --repair rebuilds one)"; with repair it is rebuilt by RemeshByVoxels.
