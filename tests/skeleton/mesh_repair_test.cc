@@ -498,6 +498,18 @@ TEST(MeshRepairTest, LosingMoreThanFivePercentIsReported) {
   }
 }
 
+TEST(MeshRepairTest, ClosedBodyIsReturnedUnchanged) {
+  const SyntheticHuman human = Body("apose");
+  const MeshRepairResult result = RepairMeshForSkeleton(human.mesh.vertices, human.mesh.faces);
+  EXPECT_TRUE(result.failure.empty());
+  EXPECT_EQ(result.vertices, human.mesh.vertices);
+  EXPECT_EQ(result.faces, human.mesh.faces);
+  EXPECT_EQ(result.steps, std::vector<std::string>{"nothing to repair"});
+  EXPECT_EQ(result.lost_area_fraction, 0.0);
+  EXPECT_NEAR(result.volume, Volume(human.mesh), 1e-12);
+  EXPECT_EQ(result.genus, 0);
+}
+
 TEST(MeshRepairTest, MalformedInputAndOptionsThrow) {
   SkeletonMeshVertices vertices(3, 3);
   vertices << 0, 0, 0, 1, 0, 0, 0, 1, 0;
