@@ -1,6 +1,6 @@
 # Curve skeletons of closed meshes and the data trees made from them.
-# CGAL is compiled in src/mcf_skeleton.cc and src/mesh_repair.cc only
-# (about 55 s, 2.1 GB each).
+# CGAL is compiled in src/mcf_skeleton.cc (about 55 s, 2.1 GB) and
+# src/mesh_repair.cc (about 90 s, 3.0 GB) only.
 add_library(poseinit_skeleton
   src/mcf_skeleton.cc
   src/mesh_repair.cc
