@@ -470,15 +470,16 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     prepared.input_genus = input.genus;
     prepared.input_parts = input.parts;
     prepared.mesh = *usable;
-    // Resize by voxels when that keeps the topology (fast), else by edge
-    // collapse or subdivision, which keep it by construction (voxels join
-    // parts closer than a voxel and close handles).
+    // Reduce by voxels when that keeps the topology (fast), else by edge
+    // collapse; refine by subdivision. Collapse and subdivision keep the
+    // topology by construction (voxels join parts closer than a voxel and
+    // close handles).
     const bool reduce =
         options.target_vertices > 0 && usable->NumVertices() > options.target_vertices;
     const bool refine = !reduce && usable->NumVertices() < options.min_vertices;
-    if ((reduce || refine) && options.voxels_first) {
+    if (reduce && options.voxels_first) {
       VoxelRemeshOptions remesh = options.remesh;
-      remesh.target_vertices = options.target_vertices > 0 ? options.target_vertices : 5000;
+      remesh.target_vertices = options.target_vertices;
       std::string why_not;
       try {
         VoxelRemeshResult rebuilt = RemeshByVoxels(*usable, remesh);

@@ -620,7 +620,9 @@ TEST(MeshPrepTest, NarrowGapsSurviveTheReduction) {
   ASSERT_EQ(input, std::make_pair(0, 1)) << "the limbs must be apart in the input";
   ASSERT_GT(human.mesh.NumVertices(), 5000);
 
-  const PreparedMesh prepared = PrepareMeshForSkeleton(human.mesh, "narrow gaps", MeshPrepOptions());
+  MeshPrepOptions decimate_only;
+  decimate_only.voxels_first = false;
+  const PreparedMesh prepared = PrepareMeshForSkeleton(human.mesh, "narrow gaps", decimate_only);
   std::cout << "prepared: " << prepared.method << ", " << prepared.input_vertices << " -> "
             << prepared.output_vertices << " vertices in " << 1000 * prepared.seconds << " ms\n";
   EXPECT_TRUE(prepared.reduced);
@@ -640,17 +642,16 @@ TEST(MeshPrepTest, NarrowGapsSurviveTheReduction) {
   // A smaller target keeps the topology too (its skeleton is not checked:
   // at 2500 vertices the right arm 3 mm from the trunk lost its branch in
   // the flow, with the genus and part unchanged).
-  MeshPrepOptions small;
+  MeshPrepOptions small = decimate_only;
   small.target_vertices = 2500;
   const PreparedMesh smaller = PrepareMeshForSkeleton(human.mesh, "narrow gaps", small);
   EXPECT_EQ(smaller.method, "decimated");
   EXPECT_LE(smaller.output_vertices, 2500);
   EXPECT_EQ(GenusAndParts(smaller.mesh), input);
 
-  // With the voxels first, they are refused (they join the hand and arm
-  // to the body) and the decimation is used.
+  // With the voxels first (the default), they are refused (they join the
+  // hand and arm to the body) and the decimation is used.
   MeshPrepOptions voxels_first;
-  voxels_first.voxels_first = true;
   const PreparedMesh tried = PrepareMeshForSkeleton(human.mesh, "narrow gaps", voxels_first);
   std::cout << "voxels first: " << tried.method << ", " << tried.fallback << "\n";
   EXPECT_EQ(tried.method, "decimated");
@@ -708,7 +709,8 @@ TEST(MeshPrepTest, TorusKeepsItsGenus) {
   const TriangleMesh large = torus(200, 60);  // 12000 vertices
   ASSERT_TRUE(PassesPreconditions(large));
   ASSERT_EQ(GenusAndParts(large), std::make_pair(1, 1));
-  const MeshPrepOptions no_voxels;
+  MeshPrepOptions no_voxels;
+  no_voxels.voxels_first = false;
   const PreparedMesh reduced = PrepareMeshForSkeleton(large, "torus", no_voxels);
   EXPECT_EQ(reduced.method, "decimated");
   EXPECT_EQ(GenusAndParts(reduced.mesh), std::make_pair(1, 1));
@@ -724,7 +726,7 @@ TEST(MeshPrepTest, TorusKeepsItsGenus) {
 }
 
 // A coarse generated body (a T-pose on a 6 cm grid, 685 vertices) is
-// subdivided to at least min_vertices (1000): the input's vertices stay first and unmoved, the
+// subdivided (voxels_first off) to at least min_vertices (1000): the input's vertices stay first and unmoved, the
 // surface is the same (midpoints of flat faces: the volume is unchanged),
 // and the skeleton has a leaf per limb, with either scheme.
 TEST(MeshPrepTest, CoarseBodyIsSubdividedOnItsOwnSurface) {
@@ -732,7 +734,8 @@ TEST(MeshPrepTest, CoarseBodyIsSubdividedOnItsOwnSurface) {
   options.grid_spacing = 0.035;
   const SyntheticHuman human = MakeSyntheticHuman(NamedPose("tpose"), BodyShape(), options);
   std::cout << "coarse body: " << human.mesh.NumVertices() << " vertices\n";
-  const MeshPrepOptions defaults;
+  MeshPrepOptions defaults;
+  defaults.voxels_first = false;
   ASSERT_LT(human.mesh.NumVertices(), defaults.min_vertices);
   ASSERT_TRUE(PassesPreconditions(human.mesh));
   const PreparedMesh prepared = PrepareMeshForSkeleton(human.mesh, "coarse", defaults);

@@ -102,13 +102,14 @@ struct MeshPrepOptions {
   /// have at least this many: the flow needs a few hundred triangles per
   /// limb (a 180-vertex game mesh gave 2 leaves as is). 0: never refine.
   int min_vertices = 1000;
-  /// Resize by a voxel re-extraction at target_vertices (or 5000 when that
-  /// is 0) first, kept when its genus and parts are the input's; decimate
-  /// or subdivide only when they are not. Faster (about 25 ms for a
-  /// 13k-vertex body where the decimation takes about 300 ms) but off: with
-  /// the same topology the voxels still lost a limb's branch (the shared
-  /// real meshes: 24 of 30 right with it, 25 without).
-  bool voxels_first = false;
+  /// Reduce by a voxel re-extraction at target_vertices first, kept when
+  /// its genus and parts are the input's; decimate only when they are not.
+  /// About 25 ms for a 13k-vertex body where the decimation takes about
+  /// 300 ms, and the flow's skeleton of the voxels' even triangles fitted
+  /// generated bodies better where both kept the topology (hands on hips,
+  /// legs joined at the ankles). Small meshes are always subdivided: voxels
+  /// that kept their topology still lost limbs of two coarse real meshes.
+  bool voxels_first = true;
   /// How a small mesh is subdivided.
   SubdivisionScheme subdivision = SubdivisionScheme::kMidpoint;
   /// Everything of the decimation but its target (which comes from
@@ -173,8 +174,9 @@ struct PreparedMesh {
 /// Makes `mesh` fit for ComputeCurveSkeleton. A mesh that passes the
 /// preconditions with at most options.target_vertices vertices is used as
 /// is; one that passes with more is decimated to target_vertices
-/// (reduced), one with fewer than min_vertices is subdivided (refined);
-/// with options.voxels_first a voxel re-extraction is tried first. Each
+/// (reduced; with options.voxels_first, the default, a voxel
+/// re-extraction is tried first), one with fewer than min_vertices is
+/// subdivided (refined). Each
 /// is kept only when the result has the input's genus and number of parts
 /// and passes the preconditions; otherwise the next one is tried, and at
 /// last the input is used as is (`fallback` says why). One that fails is
