@@ -936,15 +936,29 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
   const auto key = [&](const SubjectInfo::UpFit& f) {
     return std::make_pair(kind(f), f.relative_cost);
   };
+  // The first candidate (the cameras' image up, or +Y: how most files come)
+  // loses only to a fit of a better kind, or of its kind and cheaper by more
+  // than kFirstUpMargin; the others by the order alone.
+  const auto better = [&](const SubjectInfo::UpFit& a, bool a_first, const SubjectInfo::UpFit& b,
+                          bool b_first) {
+    if (kind(a) != kind(b)) return kind(a) < kind(b);
+    const double margin = a_first ? -kFirstUpMargin : b_first ? kFirstUpMargin : 0.0;
+    return a.relative_cost + margin < b.relative_cost;
+  };
   std::optional<LabelResult> best;
   SubjectInfo::UpFit best_fit;
+  bool best_first = false;
+  bool first = true;
   for (const Eigen::Vector3d& up : UpCandidates(mesh, start.subject.up)) {
     LabelResult trial;
     SubjectInfo::UpFit fit;
+    const bool is_first = first;
+    first = false;
     if (!label_under(up, &trial, &fit)) continue;
-    if (!best || key(fit) < key(best_fit)) {
+    if (!best || better(fit, is_first, best_fit, best_first)) {
       best = std::move(trial);
       best_fit = fit;
+      best_first = is_first;
     }
   }
   if (!best) throw std::invalid_argument(first_error);
@@ -957,7 +971,8 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
   // and at most 25 degrees off: it is the up, or
   // the coordinate axis within kSnapUpDegrees of it (exporters' frames), and
   // the stages run once more under it unless it is the up already; kept
-  // unless its fit is of a worse kind (poor, or on ground contacts). Up to
+  // unless its fit is of a worse kind (poor, or on ground contacts) or
+  // costs more than kTrunkUpMargin more (a trunk of wrong labels). Up to
   // three times, as the trunk of a fit under a better up is nearer the
   // body's.
   for (int round = 0; round < 3; ++round) {
@@ -990,7 +1005,10 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
     if (trunk.dot(best->subject.up) >= std::cos(1.0 * M_PI / 180.0)) break;
     LabelResult trial;
     SubjectInfo::UpFit fit;
-    if (!label_under(trunk, &trial, &fit) || kind(best_fit) < kind(fit)) break;
+    if (!label_under(trunk, &trial, &fit) || kind(best_fit) < kind(fit) ||
+        fit.relative_cost > best_fit.relative_cost + kTrunkUpMargin) {
+      break;
+    }
     best = std::move(trial);
     best_fit = fit;
   }

@@ -125,12 +125,19 @@ constexpr double kPoorFitRelativeCost = 0.45;
 /// then one whose feet are on the tree's own leaves over one whose feet went
 /// to leaves added at the shape's ground contacts (under a wrong up a body
 /// has no leaf near its "floor", and bumps there fit the feet cheaply),
-/// then the least relative cost, then the earlier candidate. The winner's
+/// then the least relative cost, then the earlier candidate; but the first
+/// candidate loses to one of its kind only when that is cheaper by more
+/// than kFirstUpMargin (a horizontal up can fit an upright body a little
+/// cheaper; a body turned by 90 or 180 degrees fits its true up at a
+/// relative cost 0.15-0.3 below the first's). The winner's
 /// trunk (from the crotch's data vertex, or the feet's, to the torso's), or the coordinate
 /// axis within kSnapUpDegrees of it, is then the up, and the stages run
-/// once more under it: the fits tell head from feet, not a tilt.
+/// once more under it (kept when its fit is of the same kind and costs at
+/// most kTrunkUpMargin more): the fits tell head from feet, not a tilt.
 constexpr double kSameUpDegrees = 10.0;
 constexpr double kSnapUpDegrees = 15.0;
+constexpr double kFirstUpMargin = 0.08;
+constexpr double kTrunkUpMargin = 0.05;
 /// The runner-up orientation is the best fit under an up at least this far
 /// from the winner's (a principal axis a few degrees off is the same up).
 constexpr double kOtherUpDegrees = 45.0;
