@@ -1,9 +1,10 @@
 // Copyright poseinit authors. Meshes made fit for the curve skeleton: CGAL's
 // flow needs a closed, 2-manifold, single-component triangle mesh and costs
 // about 40 us per vertex, so a user's mesh is checked, rebuilt from a voxel
-// grid when it is broken (--repair), decimated by edge collapse when larger
-// than needed and subdivided when too coarse. Resizing never changes the
-// topology: a voxel re-extraction did (arms hanging a few millimetres from
+// grid when it is broken (--repair), reduced when larger than needed (from
+// voxels, or by edge collapse where the voxels change the topology) and
+// subdivided when too coarse. Resizing never changes the topology: an
+// unchecked voxel re-extraction did (arms hanging a few millimetres from
 // the trunk fused with it, and the skeleton had no arms).
 #pragma once
 
@@ -92,8 +93,8 @@ struct MeshPrepOptions {
   /// instead of refusing them. A mesh whose only fault is unreferenced
   /// vertices just loses them.
   bool repair = false;
-  /// Meshes with more vertices are decimated by edge collapse to this many
-  /// (DecimateMesh; >= 100; 0: never reduce): the skeleton's cost grows
+  /// Meshes with more vertices are reduced to about this many (voxels_first,
+  /// else DecimateMesh; >= 100; 0: never reduce): the skeleton's cost grows
   /// with the vertices, its shape does not need more. Also the size of a
   /// repaired mesh (0: the larger of 5000 and the number of vertices the
   /// input's faces use, at most 2000000).
