@@ -592,12 +592,12 @@ int RunLabelMesh(int argc, char** argv) {
   CommonOptions common;
   app.add_option("MESH", mesh_path, "the mesh (.ply, .obj, .off, .stl, .gltf or .glb)")->required();
   app.add_option("--out", out_dir, "output folder")->required();
-  common.label.mesh_prep.repair = true;
   app.add_flag("--repair,!--no-repair", common.label.mesh_prep.repair,
                "a mesh that is open, non-manifold or in several parts is repaired (the "
                "default; one warning line says what was done), or with --no-repair refused");
   app.add_option("--target-vertices", common.label.mesh_prep.target_vertices,
-                 "re-extract larger meshes at about this many vertices (0: never)")
+                 "reduce larger meshes to about this many vertices, keeping their "
+                 "topology (0: never)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   MeshReadOptions mesh_read;
@@ -640,9 +640,11 @@ int RunLabelMesh(int argc, char** argv) {
   result.timings_ms.insert(result.timings_ms.begin(), {"read", read_ms});
   if (via_silhouettes) result.timings_ms.insert(result.timings_ms.begin() + 1, {"render", render_ms});
   if (result.preparation && result.preparation->repaired) {
-    std::cerr << "warning: " << mesh_path << ": the mesh is " << result.preparation->input_problem
-              << "; repaired for the skeleton (" << result.preparation->input_vertices << " -> "
-              << result.preparation->output_vertices
+    const PreparedMesh& prep = *result.preparation;
+    std::cerr << "warning: " << mesh_path << ": the mesh is " << prep.input_problem << "; "
+              << (prep.repair_summary.empty() ? "unreferenced vertices dropped"
+                                              : prep.repair_summary)
+              << " (" << prep.input_vertices << " -> " << prep.output_vertices
               << " vertices; source.mesh_preparation in labels.json; --no-repair refuses such "
                  "meshes)\n";
   }

@@ -34,10 +34,10 @@ int RunSkeleton(int argc, char** argv) {
       "2-manifold, single-component triangle mesh and writes its data tree as "
       "tree JSON: vertices at end points and junctions, edges weighted by the "
       "length along the skeleton, with each edge's polyline and each vertex's "
-      "local radius. A mesh that fails those conditions is refused, or with "
-      "--repair rebuilt from a voxel grid; a mesh with more than "
-      "--target-vertices is re-extracted at that size. Prints the counts and "
-      "the time of each step.",
+      "local radius. A mesh that fails those conditions is repaired first "
+      "(--no-repair: refused); one with more than --target-vertices is reduced "
+      "to about that size and one with fewer than 1000 subdivided, keeping its "
+      "topology. Prints the counts and the time of each step.",
       argv[0]);
   std::string mesh_path;
   std::string out_path;
@@ -60,12 +60,13 @@ int RunSkeleton(int argc, char** argv) {
   app.add_option("--ply", ply_path,
                  "also write the skeleton as PLY (vertices and edges; red leaves, "
                  "blue junctions)");
-  app.add_flag("--repair", prep_options.repair,
-               "rebuild a mesh that is open, non-manifold or in several parts "
-               "(voxelise, close holes, keep the largest part, re-extract)");
+  app.add_flag("--repair,!--no-repair", prep_options.repair,
+               "a mesh that is open, non-manifold or in several parts is repaired (the "
+               "default: holes filled, seams welded, parts apart or enclosed dropped, "
+               "the rest merged), or with --no-repair refused");
   app.add_option("--target-vertices", prep_options.target_vertices,
-                 "re-extract meshes with more vertices (or fewer than 1000) at about "
-                 "this many; also the size of a repaired mesh (0: never reduce)")
+                 "reduce larger meshes to about this many vertices, keeping their "
+                 "topology (0: never reduce)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--prepared-mesh", prepared_path,

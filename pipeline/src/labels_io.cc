@@ -377,9 +377,28 @@ Json LabelsJsonObject(const LabelResult& result) {
     source["hull_uncovered_fraction"] = *result.hull_uncovered_fraction;
   }
   if (result.preparation) {
-    source["mesh_preparation"] = {{"repaired", result.preparation->repaired},
-                                  {"reduced", result.preparation->reduced},
-                                  {"input_precondition", result.preparation->input_problem}};
+    const PreparedMesh& prep = *result.preparation;
+    source["mesh_preparation"] = {{"repaired", prep.repaired},
+                                  {"reduced", prep.reduced},
+                                  {"refined", prep.refined},
+                                  {"method", prep.method},
+                                  {"fallback", prep.fallback},
+                                  {"input_precondition", prep.input_problem},
+                                  {"input_vertices", prep.input_vertices},
+                                  {"input_faces", prep.input_faces},
+                                  {"output_vertices", prep.output_vertices},
+                                  {"output_faces", prep.output_faces},
+                                  {"input_genus", prep.input_genus},
+                                  {"input_parts", prep.input_parts},
+                                  {"output_genus", prep.output_genus},
+                                  {"output_parts", prep.output_parts},
+                                  {"unreferenced_vertices_removed", prep.num_unreferenced_removed}};
+    if (prep.repaired && !prep.repair_summary.empty()) {
+      source["mesh_preparation"]["repair"] = {{"summary", prep.repair_summary},
+                                              {"steps", prep.repair_steps},
+                                              {"lost_area_fraction", prep.lost_area_fraction},
+                                              {"parts_dropped", prep.num_parts_dropped}};
+    }
   }
   Json skipped = Json::array();
   if (result.silhouettes) {

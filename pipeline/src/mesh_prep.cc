@@ -14,6 +14,7 @@
 
 #include "poseinit/pipeline/mesh_decimate.h"
 #include "poseinit/skeleton/mcf_skeleton.h"
+#include "poseinit/skeleton/mesh_repair.h"
 #include "poseinit/visualhull/mesh_check.h"
 #include "poseinit/visualhull/surface.h"
 
@@ -450,7 +451,7 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
   if (!check.Ok() && !options.repair) {
     throw std::invalid_argument(source + ": the mesh is " + check.message +
                                 " (the skeleton needs a closed, 2-manifold, "
-                                "single-component triangle mesh; --repair rebuilds one)");
+                                "single-component triangle mesh; repair is off)");
   }
 
   const TriangleMesh* usable = check.Ok() ? &mesh : nullptr;
@@ -465,10 +466,48 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     }
   }
 
-  if (usable != nullptr) {
+  TriangleMesh rebuilt;
+  if (usable == nullptr) {
+    // Repaired (RepairMeshForSkeleton: welds, hole filling, parts enclosed
+    // or apart dropped, the rest merged) into a mesh that keeps the body,
+    // refused when that loses more than kMaxLostAreaFraction of the
+    // surface; then resized like any valid mesh.
+    const Topology original = TopologyOf(mesh);
+    MeshRepairResult repair =
+        RepairMeshForSkeleton(mesh.vertices, mesh.faces, options.repair_options);
+    try {
+      ThrowIfRepairLostTooMuch(repair, source);
+    } catch (const std::invalid_argument& error) {
+      // "SOURCE: mesh repair ..." -> "SOURCE: the mesh is open (...); mesh repair ...".
+      std::string message = error.what();
+      const std::string prefix = source + ": ";
+      if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+      throw std::invalid_argument(source + ": the mesh is " + check.message + "; " + message);
+    }
+    prepared.repaired = true;
+    prepared.repair_summary = RepairSummary(repair);
+    prepared.repair_steps = repair.steps;
+    prepared.lost_area_fraction = repair.lost_area_fraction;
+    prepared.num_parts_dropped = repair.parts_dropped;
+    prepared.repair_seconds = repair.seconds;
+    rebuilt.vertices = std::move(repair.vertices);
+    rebuilt.faces = std::move(repair.faces);
+    const MeshPreconditions after = CheckSkeletonPreconditions(rebuilt.vertices, rebuilt.faces);
+    if (!after.Ok()) {
+      throw std::logic_error(source + ": internal error: the repaired mesh is " + after.message);
+    }
+    usable = &rebuilt;
+    prepared.input_genus = original.genus;
+    prepared.input_parts = original.parts;
+  }
+
+  {
+    // The topology the resizing must keep: the input's, or the repair's.
     const Topology input = TopologyOf(*usable);
-    prepared.input_genus = input.genus;
-    prepared.input_parts = input.parts;
+    if (!prepared.repaired || prepared.num_unreferenced_removed > 0) {
+      prepared.input_genus = input.genus;
+      prepared.input_parts = input.parts;
+    }
     prepared.mesh = *usable;
     // Reduce by voxels when that keeps the topology (fast), else by edge
     // collapse; refine by subdivision. Collapse and subdivision keep the
@@ -525,44 +564,6 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
         prepared.fallback += (prepared.fallback.empty() ? "" : "; ") + why_not + "; used as is";
       }
     }
-    const Topology output = TopologyOf(prepared.mesh);
-    prepared.output_genus = output.genus;
-    prepared.output_parts = output.parts;
-  } else {
-    prepared.repaired = true;
-    prepared.method = "voxel remesh";
-    const Topology input = TopologyOf(mesh);
-    prepared.input_genus = input.genus;
-    prepared.input_parts = input.parts;
-    VoxelRemeshOptions remesh = options.remesh;
-    remesh.target_vertices = options.target_vertices > 0
-                                 ? options.target_vertices
-                                 : std::clamp(ReferencedVertices(mesh), 5000, 2000000);
-    VoxelRemeshResult rebuilt;
-    try {
-      rebuilt = RemeshByVoxels(mesh, remesh);
-    } catch (const std::invalid_argument& error) {
-      // "RemeshByVoxels: the mesh ..." -> "SOURCE: the mesh ...".
-      std::string message = error.what();
-      const std::string prefix = "RemeshByVoxels: ";
-      if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
-      throw std::invalid_argument(source + ": cannot rebuild the mesh: " + message);
-    }
-    if (rebuilt.mesh.NumFaces() == 0) {
-      throw std::invalid_argument(
-          source + ": the voxel rebuild encloses no volume even with a closing of " +
-          std::to_string(rebuilt.closing_radius) + " voxels of " + Number(rebuilt.spacing) +
-          " (a hole wider than that, or a sheet without inside)");
-    }
-    const MeshPreconditions after =
-        CheckSkeletonPreconditions(rebuilt.mesh.vertices, rebuilt.mesh.faces);
-    if (!after.Ok()) {
-      throw std::logic_error(source + ": internal error: the rebuilt mesh is " + after.message);
-    }
-    prepared.mesh = std::move(rebuilt.mesh);
-    prepared.remesh_spacing = rebuilt.spacing;
-    prepared.remesh_closing_radius = rebuilt.closing_radius;
-    prepared.num_parts_dropped = rebuilt.num_parts_dropped;
     const Topology output = TopologyOf(prepared.mesh);
     prepared.output_genus = output.genus;
     prepared.output_parts = output.parts;

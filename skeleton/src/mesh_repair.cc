@@ -283,6 +283,18 @@ Contact Touches(Part& a, Part& b, double distance) {
       contact = Contact::kNear;
     }
   }
+  // Two surfaces can cross with no corner of either inside the other (a
+  // box through a box, an arm through a trunk): their triangles intersect.
+  if (contact == Contact::kApart) {
+    for (const auto f : a.mesh.faces()) {
+      const auto h = a.mesh.halfedge(f);
+      const Kernel::Triangle_3 triangle(a.mesh.point(a.mesh.source(h)),
+                                        a.mesh.point(a.mesh.target(h)),
+                                        a.mesh.point(a.mesh.target(a.mesh.next(h))));
+      if (triangle.is_degenerate()) continue;
+      if (tree.do_intersect(triangle)) return Contact::kOverlap;
+    }
+  }
   return contact;
 }
 

@@ -216,10 +216,20 @@ TEST_F(LabelCliTest, OpenMeshIsRefusedWithNoRepair) {
   ExpectOneLineError(
       Run("label-mesh " + Quoted(open) + " --no-repair --out " + Quoted(dir_ / "r")),
       "open.off", "open");
-  // Repaired by default: a closed tetrahedron has no junction to label, and
-  // says so in one line.
-  ExpectOneLineError(Run("label-mesh " + Quoted(open) + " --out " + Quoted(dir_ / "r2")),
-                     "open.off", "");
+  // Repaired by default (its hole filled), with one warning line saying so
+  // and labels.json recording it.
+  const RunResult run = Run("label-mesh " + Quoted(open) + " --no-overlays --out " +
+                            Quoted(dir_ / "r2"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("warning: " + open.string() + ": the mesh is open"), std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("mesh repaired: filled 1 hole"), std::string::npos) << run.err;
+  const nlohmann::json labels = nlohmann::json::parse(Slurp(dir_ / "r2" / "labels.json"));
+  const nlohmann::json& prep = labels["source"]["mesh_preparation"];
+  EXPECT_TRUE(prep["repaired"].get<bool>());
+  EXPECT_EQ(prep["repair"]["lost_area_fraction"].get<double>(), 0.0);
+  EXPECT_EQ(prep["output_genus"].get<int>(), 0);
+  EXPECT_EQ(prep["output_parts"].get<int>(), 1);
 }
 
 TEST_F(LabelCliTest, InspectOfSomethingElseIsOneLine) {

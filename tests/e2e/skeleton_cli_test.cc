@@ -93,8 +93,14 @@ TEST_F(SkeletonCliTest, GeneratedSubjectGivesTreeWithFiveExtremitiesAndPly) {
 
 TEST_F(SkeletonCliTest, OpenMeshIsRefused) {
   const fs::path mesh = Write("triangle.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  ExpectOneLineError(Run("skeleton " + Quoted(mesh) + " --out " + Quoted(dir_ / "t.json")),
-                     mesh.string(), "open");
+  ExpectOneLineError(
+      Run("skeleton " + Quoted(mesh) + " --no-repair --out " + Quoted(dir_ / "t.json")),
+      mesh.string(), "open");
+  EXPECT_FALSE(fs::exists(dir_ / "t.json"));
+  // Repaired by default: a sheet encloses nothing, which the one line says.
+  const RunResult repaired = Run("skeleton " + Quoted(mesh) + " --out " + Quoted(dir_ / "t.json"));
+  ExpectOneLineError(repaired, mesh.string(), "open");
+  EXPECT_NE(repaired.err.find("mesh repair failed"), std::string::npos) << repaired.err;
   EXPECT_FALSE(fs::exists(dir_ / "t.json"));
 }
 
@@ -111,8 +117,9 @@ TEST_F(SkeletonCliTest, OpenMeshIsRepairedWithRepair) {
     open << line << "\n";
   }
   const fs::path mesh = Write("open.obj", open.str());
-  ExpectOneLineError(Run("skeleton " + Quoted(mesh) + " --out " + Quoted(dir_ / "t.json")),
-                     mesh.string(), "open");
+  ExpectOneLineError(
+      Run("skeleton " + Quoted(mesh) + " --no-repair --out " + Quoted(dir_ / "t.json")),
+      mesh.string(), "open");
   const fs::path tree_path = dir_ / "t.json";
   const fs::path prepared = dir_ / "prepared.ply";
   const RunResult run = Run("skeleton " + Quoted(mesh) + " --repair --out " +
@@ -126,12 +133,15 @@ TEST_F(SkeletonCliTest, OpenMeshIsRepairedWithRepair) {
   EXPECT_NE(json["preparation"]["input_problem"].get<std::string>().find("open"),
             std::string::npos);
   EXPECT_GT(json["preparation"]["vertices_after"].get<int>(), 0);
-  // A tiny open mesh (a sheet of 7 triangles) repairs to nothing: a clear
-  // error, not a crash.
+  // A tiny open mesh (an octahedron without one face): its hole is filled,
+  // and the closed octahedron has a leaf at each of its 6 corners.
   const fs::path tiny = Write("tiny.obj", OpenOctahedronObj());
   const RunResult tiny_run =
       Run("skeleton " + Quoted(tiny) + " --out " + Quoted(dir_ / "u.json"));
-  ExpectOneLineError(tiny_run, tiny.string(), "open");
+  ASSERT_EQ(tiny_run.exit_code, 0) << tiny_run.err;
+  const nlohmann::json tiny_json = nlohmann::json::parse(Slurp(dir_ / "u.json"));
+  EXPECT_TRUE(tiny_json["preparation"]["repaired"].get<bool>());
+  EXPECT_EQ(LeavesOf(dir_ / "u.json").size(), 6u);
 }
 
 TEST_F(SkeletonCliTest, EmptyMeshFileIsNamed) {
@@ -224,8 +234,12 @@ TEST_F(SkeletonCliTest, TwoComponentsAreRefused) {
                               "v 5 0 0\nv 6 0 0\nv 5 1 0\nv 5 0 1\n"
                               "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n"
                               "f 5 7 6\nf 5 6 8\nf 6 7 8\nf 7 5 8\n");
+  ExpectOneLineError(
+      Run("skeleton " + Quoted(mesh) + " --no-repair --out " + Quoted(dir_ / "t.json")),
+      mesh.string(), "component");
+  // Repaired by default: keeping one would lose half the surface.
   ExpectOneLineError(Run("skeleton " + Quoted(mesh) + " --out " + Quoted(dir_ / "t.json")),
-                     mesh.string(), "component");
+                     mesh.string(), "would lose 50% of the surface area");
 }
 
 }  // namespace

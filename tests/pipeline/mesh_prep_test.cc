@@ -135,15 +135,18 @@ TEST(MeshPrepTest, ClosedSmallMeshIsUsedAsIs) {
 }
 
 TEST(MeshPrepTest, OpenMeshIsRefusedWithoutRepairNamingSourceAndProblem) {
+  EXPECT_TRUE(MeshPrepOptions().repair) << "repair is the default";
+  MeshPrepOptions no_repair;
+  no_repair.repair = false;
   const TriangleMesh open = CutCap(Icosphere(3, 1.0, Eigen::Vector3d::Zero()), 0.99);
-  const std::string message = ErrorOf(open, MeshPrepOptions());
+  const std::string message = ErrorOf(open, no_repair);
   EXPECT_NE(message.find("the_source.obj: the mesh is "), std::string::npos) << message;
   // The cap's vertices stay unreferenced, the first precondition to fail;
   // cut a mesh without them for the "open" message.
   const TriangleMesh cleaned = KeepFaces(open, std::vector<bool>(open.NumFaces(), true));
-  const std::string open_message = ErrorOf(cleaned, MeshPrepOptions());
+  const std::string open_message = ErrorOf(cleaned, no_repair);
   EXPECT_NE(open_message.find("open"), std::string::npos) << open_message;
-  EXPECT_NE(open_message.find("--repair"), std::string::npos) << open_message;
+  EXPECT_NE(open_message.find("repair is off"), std::string::npos) << open_message;
 }
 
 TEST(MeshPrepTest, EmptyMeshIsAClearError) {
@@ -218,8 +221,13 @@ TEST(MeshPrepTest, DisjointSpheresKeepTheLarger) {
     ASSERT_LT(remeshed.mesh.vertices.row(v).norm(), 1.2) << "vertex " << v;
   }
   EXPECT_NEAR(MeshVolume(remeshed.mesh) / SphereVolume(1.0), 1.0, 0.04);
-  const PreparedMesh prepared = PrepareMeshForSkeleton(two, "two spheres", Repair());
-  EXPECT_EQ(prepared.num_parts_dropped, 1);
+  // The repair for the skeleton would drop the smaller sphere, a fifth of
+  // the surface: refused, saying so.
+  const std::string message = ErrorOf(two, Repair());
+  EXPECT_NE(message.find("the_source.obj: the mesh is in several components"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("mesh repair would lose 20% of the surface area"), std::string::npos)
+      << message;
 }
 
 // Two unit cubes sharing one edge (4 faces on it): non-manifold. A binary

@@ -1,7 +1,7 @@
 // Copyright poseinit authors. Meshes made fit for the curve skeleton: CGAL's
 // flow needs a closed, 2-manifold, single-component triangle mesh and costs
-// about 40 us per vertex, so a user's mesh is checked, rebuilt from a voxel
-// grid when it is broken (--repair), reduced when larger than needed (from
+// about 40 us per vertex, so a user's mesh is checked, repaired when it is
+// broken (RepairMeshForSkeleton), reduced when larger than needed (from
 // voxels, or by edge collapse where the voxels change the topology) and
 // subdivided when too coarse. Resizing never changes the topology: an
 // unchecked voxel re-extraction did (arms hanging a few millimetres from
@@ -10,8 +10,10 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "poseinit/pipeline/mesh_decimate.h"
+#include "poseinit/skeleton/mesh_repair.h"
 #include "poseinit/visualhull/mesh.h"
 
 namespace poseinit {
@@ -89,10 +91,13 @@ VoxelRemeshResult RemeshByVoxels(const TriangleMesh& mesh,
 
 /// Options of PrepareMeshForSkeleton.
 struct MeshPrepOptions {
-  /// Rebuild meshes that fail the skeleton's preconditions (RemeshByVoxels)
-  /// instead of refusing them. A mesh whose only fault is unreferenced
-  /// vertices just loses them.
-  bool repair = false;
+  /// Repair meshes that fail the skeleton's preconditions
+  /// (RepairMeshForSkeleton, then resized like a valid mesh) instead of
+  /// refusing them. A mesh whose only fault is unreferenced vertices just
+  /// loses them.
+  bool repair = true;
+  /// The repair's options (mesh_repair.h).
+  MeshRepairOptions repair_options;
   /// Meshes with more vertices are reduced to about this many (voxels_first,
   /// else DecimateMesh; >= 100; 0: never reduce): the skeleton's cost grows
   /// with the vertices, its shape does not need more. Also the size of a
@@ -164,10 +169,18 @@ struct PreparedMesh {
   int output_vertices = 0;
   int output_faces = 0;
   /// Of the voxel remesh when there was one (0 otherwise): spacing (mesh
-  /// units), closing radius (voxels), parts dropped.
+  /// units), closing radius (voxels).
   double remesh_spacing = 0.0;
   int remesh_closing_radius = 0;
+  /// Of the repair when there was one: its one-line summary
+  /// (RepairSummary), its steps, the fraction of the input's surface area
+  /// it lost (at most kMaxLostAreaFraction), the parts it dropped (apart
+  /// from the body, or enclosed by it: eyes, teeth) and its time.
+  std::string repair_summary;
+  std::vector<std::string> repair_steps;
+  double lost_area_fraction = 0.0;
   int num_parts_dropped = 0;
+  double repair_seconds = 0.0;
   /// Wall-clock time of the preparation, seconds.
   double seconds = 0.0;
 };
@@ -184,10 +197,13 @@ struct PreparedMesh {
 /// refused without options.repair:
 /// std::invalid_argument "SOURCE: the mesh is <precondition message> (the
 /// skeleton needs a closed, 2-manifold, single-component triangle mesh;
-/// --repair rebuilds one)"; with repair it is rebuilt by RemeshByVoxels.
-/// An empty mesh is always refused ("SOURCE: the mesh is empty: ..."), and
-/// so is a repair that encloses no volume. `source` names the mesh in
-/// messages (its path, say).
+/// repair is off)"; with repair (the default) it is repaired by
+/// RepairMeshForSkeleton and then resized as above. An empty mesh is always
+/// refused ("SOURCE: the mesh is empty: ..."), and so is a repair that
+/// fails or loses more than kMaxLostAreaFraction of the surface area
+/// (ThrowIfRepairLostTooMuch: "SOURCE: mesh repair would lose 23% of the
+/// surface area (more than 5%): ..."). `source` names the mesh in messages
+/// (its path, say).
 PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string& source,
                                     const MeshPrepOptions& options = MeshPrepOptions());
 
