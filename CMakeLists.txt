@@ -59,7 +59,8 @@ if(NOT POSEINIT_CORE_ONLY)
   # Camera TOML (anipose / Pose2Sim) and glTF meshes.
   find_package(tomlplusplus 3 REQUIRED)
   find_package(TinyGLTF REQUIRED)
-  # Header-only CGAL; only skeleton/src/mcf_skeleton.cc includes it.
+  # Header-only CGAL; only skeleton/src/mcf_skeleton.cc and
+  # skeleton/src/mesh_repair.cc include it.
   find_package(CGAL 5.5 REQUIRED)
   include(CGAL_Eigen3_support)  # CGAL::Eigen3_support, the MCF solver needs it
   add_subdirectory(visualhull)
