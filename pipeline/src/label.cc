@@ -165,16 +165,18 @@ const PartLabel* LabelResult::Find(const std::string& name) const {
 
 namespace {
 
-// The stages after the skeleton (trees, alignment, labels) under
-// result->subject.up, with the subject's height when known (0: the shape's
-// extent along up).
+// The stages after the skeleton and its trees (the trees' peaks, the
+// alignment, the labels) under result->subject.up, with the subject's
+// height when known (0: the shape's extent along up). `trees`: the
+// skeleton's candidate trees (SkeletonToTrees), which do not depend on up;
+// each run works on its own copy.
 void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
-                       LabelResult* result);
+                       const std::vector<SkeletonTree>& trees, LabelResult* result);
 
 // LabelFromSkeleton under every candidate up (UpCandidates), keeping the
 // fit of least relative cost.
 void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
-                        LabelResult* result);
+                        const std::vector<SkeletonTree>& trees, LabelResult* result);
 
 }  // namespace
 
@@ -208,17 +210,35 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
     if (!cache_path.empty()) WriteCachedSkeleton(cache_path, result->skeleton);
   }
   result->timings_ms.push_back({"skeleton", MillisecondsSince(start)});
+
+  // Trees, once whatever the up: the stages after them run once per up.
+  start = Clock::now();
+  const std::vector<SkeletonTree> trees = SkeletonToTrees(result->skeleton, options.tree);
+  int num_junctions = 0;
+  for (const TreeVertex& vertex : trees.front().tree.Vertices()) {
+    num_junctions += vertex.label == "junction";
+  }
+  if (num_junctions == 0) {
+    throw std::invalid_argument(
+        source + ": the skeleton has no junction (" +
+        std::to_string(trees.front().tree.NumVertices()) +
+        " end points): the shape is one limb or blob, not a body");
+  }
+  const double trees_ms = MillisecondsSince(start);
   if (result->subject.up_source == "estimated") {
-    EstimateUpAndLabel(mesh, options, result);
+    EstimateUpAndLabel(mesh, options, trees, result);
   } else {
-    LabelFromSkeleton(mesh, options, result);
+    LabelFromSkeleton(mesh, options, trees, result);
+  }
+  for (auto& [stage, ms] : result->timings_ms) {
+    if (stage == "tree") ms += trees_ms;
   }
 }
 
 namespace {
 
 void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
-                       LabelResult* result) {
+                       const std::vector<SkeletonTree>& trees, LabelResult* result) {
   const std::string& source = result->source;
   SubjectInfo& subject = result->subject;
   subject.up = subject.up.normalized();
@@ -231,19 +251,9 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
   }
   result->pattern = options.pattern ? *options.pattern : BodyModel(subject.height);
 
-  // Trees.
+  // The trees' peaks.
   auto start = Clock::now();
-  std::vector<SkeletonTree> candidates = SkeletonToTrees(result->skeleton, options.tree);
-  int num_junctions = 0;
-  for (const TreeVertex& vertex : candidates.front().tree.Vertices()) {
-    num_junctions += vertex.label == "junction";
-  }
-  if (num_junctions == 0) {
-    throw std::invalid_argument(
-        source + ": the skeleton has no junction (" +
-        std::to_string(candidates.front().tree.NumVertices()) +
-        " end points): the shape is one limb or blob, not a body");
-  }
+  std::vector<SkeletonTree> candidates = trees;
   // The shape's peaks (its top, and every point from which one must descend
   // at least 0.05 x height to reach higher ground) as leaves where no leaf reaches
   // them (AddPeakLeaf: a hand held on the head took the head's branch).
@@ -899,7 +909,7 @@ std::vector<Eigen::Vector3d> UpCandidates(const TriangleMesh& mesh, const Eigen:
 }
 
 void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
-                        LabelResult* result) {
+                        const std::vector<SkeletonTree>& trees, LabelResult* result) {
   const double given_height = result->subject.height_estimated ? 0.0 : result->subject.height;
   const LabelResult start = *result;
   std::vector<SubjectInfo::UpFit> fits;
@@ -914,7 +924,7 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
     trial->subject.height = given_height;
     trial->subject.height_estimated = false;
     try {
-      LabelFromSkeleton(mesh, options, trial);
+      LabelFromSkeleton(mesh, options, trees, trial);
     } catch (const std::invalid_argument& error) {
       if (first_error.empty()) first_error = error.what();
       return false;
