@@ -105,11 +105,22 @@ bool DecimateOptions::Check(std::string* why) const {
   return true;
 }
 
-TriangleMesh DecimateMesh(const TriangleMesh& mesh, const DecimateOptions& options) {
+TriangleMesh DecimateMesh(const TriangleMesh& mesh, const DecimateOptions& options,
+                          std::vector<int>* kept) {
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument("DecimateMesh: " + why);
-  if (mesh.NumVertices() <= options.target_vertices) return mesh;
+  if (mesh.NumVertices() <= options.target_vertices) {
+    if (kept) {
+      kept->resize(mesh.NumVertices());
+      for (int v = 0; v < mesh.NumVertices(); ++v) (*kept)[v] = v;
+    }
+    return mesh;
+  }
   HalfedgeMesh halfedge = ToHalfedgeMesh(mesh, "DecimateMesh");
+  // Each vertex's input index, which garbage collection carries along.
+  OpenMesh::VPropHandleT<int> input_index;
+  halfedge.add_property(input_index);
+  for (const auto v : halfedge.vertices()) halfedge.property(input_index, v) = v.idx();
   halfedge.request_face_normals();
   halfedge.update_face_normals();
 
@@ -133,6 +144,10 @@ TriangleMesh DecimateMesh(const TriangleMesh& mesh, const DecimateOptions& optio
   }
   decimater.decimate_to(static_cast<size_t>(options.target_vertices));
   halfedge.garbage_collection();
+  if (kept) {
+    kept->resize(halfedge.n_vertices());
+    for (const auto v : halfedge.vertices()) (*kept)[v.idx()] = halfedge.property(input_index, v);
+  }
   return FromHalfedgeMesh(halfedge);
 }
 

@@ -2,6 +2,7 @@
 #include "poseinit/pipeline/mesh_prep.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <chrono>
@@ -25,6 +26,7 @@ namespace {
 // the marching-tetrahedra vertices (surface.h).
 constexpr double kCollapseKeeps = 0.4;
 constexpr double kCollapseBelow = 0.5;
+constexpr double kPi = 3.14159265358979323846;
 
 std::string Number(double value) {
   std::string text = std::to_string(value);
@@ -354,6 +356,199 @@ VoxelRemeshResult RemeshByVoxels(const TriangleMesh& mesh, const VoxelRemeshOpti
   return result;
 }
 
+namespace {
+
+// The corners of the faces with valid indices and a finite, positive area,
+// each with a third of its face's area: the surface the frame is of.
+struct WeightedCorners {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> weights;
+  double area = 0.0;
+};
+
+WeightedCorners SurfaceCorners(const TriangleMesh& mesh) {
+  WeightedCorners corners;
+  for (int f = 0; f < mesh.NumFaces(); ++f) {
+    bool valid = true;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.faces(f, k);
+      valid = valid && v >= 0 && v < mesh.NumVertices();
+    }
+    if (!valid) continue;
+    const Eigen::Vector3d a = mesh.vertices.row(mesh.faces(f, 0)).transpose();
+    const Eigen::Vector3d b = mesh.vertices.row(mesh.faces(f, 1)).transpose();
+    const Eigen::Vector3d c = mesh.vertices.row(mesh.faces(f, 2)).transpose();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (!(area > 0) || !std::isfinite(area)) continue;
+    for (const Eigen::Vector3d* p : {&a, &b, &c}) {
+      corners.points.push_back(*p);
+      corners.weights.push_back(area / 3.0);
+    }
+    corners.area += area;
+  }
+  return corners;
+}
+
+// Third moment of the corners about `centre` along `axis`, per unit area.
+double ThirdMoment(const WeightedCorners& corners, const Eigen::Vector3d& centre,
+                   const Eigen::Vector3d& axis) {
+  double sum = 0.0;
+  for (size_t i = 0; i < corners.points.size(); ++i) {
+    const double x = (corners.points[i] - centre).dot(axis);
+    sum += corners.weights[i] * x * x * x;
+  }
+  return sum / corners.area;
+}
+
+// In the plane of u and v (orthonormal), the direction of the largest third
+// moment: the maximum of f(t) = A c^3 + 3 B c^2 s + 3 C c s^2 + D s^3
+// (c = cos t, s = sin t), found on 3600 samples and then exactly by
+// bisection of f' between the samples that bracket it (the derivative
+// crosses zero linearly, so the angle comes out to rounding, not to the
+// square root of it as a search on f would). Returns the angle from u.
+double AngleOfLargestThirdMoment(const WeightedCorners& corners, const Eigen::Vector3d& centre,
+                                 const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+  double a3 = 0, a2b = 0, ab2 = 0, b3 = 0;
+  for (size_t i = 0; i < corners.points.size(); ++i) {
+    const Eigen::Vector3d d = corners.points[i] - centre;
+    const double a = d.dot(u), b = d.dot(v), w = corners.weights[i];
+    a3 += w * a * a * a;
+    a2b += w * a * a * b;
+    ab2 += w * a * b * b;
+    b3 += w * b * b * b;
+  }
+  auto f = [&](double t) {
+    const double c = std::cos(t), s = std::sin(t);
+    return a3 * c * c * c + 3 * a2b * c * c * s + 3 * ab2 * c * s * s + b3 * s * s * s;
+  };
+  auto derivative = [&](double t) {
+    const double c = std::cos(t), s = std::sin(t);
+    return -3 * a3 * c * c * s + 3 * a2b * (c * c * c - 2 * c * s * s) +
+           3 * ab2 * (2 * c * c * s - s * s * s) + 3 * b3 * s * s * c;
+  };
+  constexpr int kSamples = 3600;
+  const double step = 2 * kPi / kSamples;
+  int best = 0;
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kSamples; ++i) {
+    const double value = f(i * step);
+    if (value > best_value) {
+      best_value = value;
+      best = i;
+    }
+  }
+  double lo = (best - 1) * step, hi = (best + 1) * step;
+  if (!(derivative(lo) > 0 && derivative(hi) < 0)) return best * step;
+  for (int iteration = 0; iteration < 200 && hi - lo > 0; ++iteration) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (derivative(mid) > 0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+ShapeFrame ShapeFrameOf(const TriangleMesh& mesh) {
+  ShapeFrame frame;
+  const WeightedCorners corners = SurfaceCorners(mesh);
+  if (!(corners.area > 0) || !std::isfinite(corners.area)) {
+    // No surface: the identity at the centre of the finite vertices' box.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (int v = 0; v < mesh.NumVertices(); ++v) {
+      const Eigen::Vector3d p = mesh.vertices.row(v).transpose();
+      if (!p.allFinite()) continue;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    if ((hi - lo).allFinite()) frame.centre = 0.5 * (lo + hi);
+    frame.sign_rule = {"none", "none", "none"};
+    return frame;
+  }
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < corners.points.size(); ++i) {
+    first += corners.weights[i] * corners.points[i];
+  }
+  frame.centre = first / corners.area;
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < corners.points.size(); ++i) {
+    const Eigen::Vector3d d = corners.points[i] - frame.centre;
+    second += corners.weights[i] * d * d.transpose();
+  }
+  second /= corners.area;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(second);
+  // Decreasing second moment.
+  Eigen::Vector3d moment;
+  std::array<Eigen::Vector3d, 3> axis;
+  for (int i = 0; i < 3; ++i) {
+    moment[i] = std::max(solver.eigenvalues()[2 - i], 0.0);
+    axis[i] = solver.eigenvectors().col(2 - i).normalized();
+  }
+  // Near-equal moments: the axes in their plane are whatever rounding makes
+  // them; take the direction of the largest third moment in the plane.
+  for (int i = 0; i < 2; ++i) {
+    if (moment[i] - moment[i + 1] <= kShapeFrameTie * moment[i]) {
+      const double angle =
+          AngleOfLargestThirdMoment(corners, frame.centre, axis[i], axis[i + 1]);
+      const Eigen::Vector3d u = std::cos(angle) * axis[i] + std::sin(angle) * axis[i + 1];
+      const Eigen::Vector3d v = -std::sin(angle) * axis[i] + std::cos(angle) * axis[i + 1];
+      axis[i] = u.normalized();
+      axis[i + 1] = v.normalized();
+      frame.tie_broken = true;
+      break;
+    }
+  }
+  // Signs: the two axes whose third moment is the largest fraction of
+  // spread^3 point where it is positive; the third is their cross product,
+  // a right-handed frame (a mirror-symmetric body's left-right axis has no
+  // third moment to tell its sign).
+  std::array<double, 3> skew;
+  for (int i = 0; i < 3; ++i) {
+    const double spread3 = std::pow(std::sqrt(moment[i]), 3);
+    const double m3 = ThirdMoment(corners, frame.centre, axis[i]);
+    if (m3 < 0) axis[i] = -axis[i];
+    skew[i] = spread3 > 0 ? std::abs(m3) / spread3 : 0.0;
+  }
+  int weakest = 2;
+  for (int i = 1; i >= 0; --i) {
+    if (skew[i] < skew[weakest]) weakest = i;
+  }
+  const int next = (weakest + 1) % 3, after = (weakest + 2) % 3;
+  axis[weakest] = axis[next].cross(axis[after]).normalized();
+  for (int i = 0; i < 3; ++i) {
+    frame.sign_rule[i] = i == weakest ? "right-handed" : "third moment";
+    frame.rotation.col(i) = axis[i];
+    frame.spread[i] = std::sqrt(moment[i]);
+  }
+  if (frame.spread[0] > 0 && std::isfinite(frame.spread[0])) {
+    int exponent = 0;
+    std::frexp(frame.spread[0], &exponent);
+    frame.quantum = std::ldexp(1.0, exponent - 24);
+  }
+  return frame;
+}
+
+TriangleMesh ToShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame) {
+  TriangleMesh result;
+  result.faces = mesh.faces;
+  result.vertices = (mesh.vertices.rowwise() - frame.centre.transpose()) * frame.rotation;
+  if (frame.quantum > 0) {
+    const double quantum = frame.quantum;
+    result.vertices = result.vertices.unaryExpr(
+        [quantum](double x) { return std::nearbyint(x / quantum) * quantum; });
+  }
+  return result;
+}
+
+TriangleMesh FromShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame) {
+  TriangleMesh result;
+  result.faces = mesh.faces;
+  result.vertices = (mesh.vertices * frame.rotation.transpose()).rowwise() +
+                    frame.centre.transpose();
+  return result;
+}
+
 bool MeshPrepOptions::Check(std::string* why) const {
   if (target_vertices != 0 && target_vertices < 100) {
     if (why) {
@@ -454,27 +649,50 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
                                 "single-component triangle mesh; repair is off)");
   }
 
-  const TriangleMesh* usable = check.Ok() ? &mesh : nullptr;
-  TriangleMesh cleaned;
-  if (check.failed == MeshPrecondition::kUnreferencedVertex) {
+  // Everything below that places vertices or samples space (the repair's
+  // wrap, the voxels, the decimation's quadrics and ties) works on the mesh
+  // in its own frame; the results are turned back into the input's.
+  if (options.shape_frame) {
+    prepared.frame = ShapeFrameOf(mesh);
+  } else {
+    prepared.frame.sign_rule = {"none", "none", "none"};
+  }
+  const ShapeFrame& frame = prepared.frame;
+  auto to_frame = [&](const TriangleMesh& m) {
+    return options.shape_frame ? ToShapeFrame(m, frame) : m;
+  };
+  auto from_frame = [&](const TriangleMesh& m) {
+    return options.shape_frame ? FromShapeFrame(m, frame) : m;
+  };
+
+  // The mesh to resize, in the input's coordinates and in the frame.
+  TriangleMesh usable;
+  TriangleMesh usable_in_frame;
+  bool have_usable = false;
+  if (check.Ok()) {
+    usable = mesh;
+    have_usable = true;
+  } else if (check.failed == MeshPrecondition::kUnreferencedVertex) {
     // The lightest repair: drop the unused vertices, then check again.
-    cleaned = KeepFaces(mesh, std::vector<bool>(mesh.NumFaces(), true));
+    TriangleMesh cleaned = KeepFaces(mesh, std::vector<bool>(mesh.NumFaces(), true));
     prepared.num_unreferenced_removed = mesh.NumVertices() - cleaned.NumVertices();
     if (CheckSkeletonPreconditions(cleaned.vertices, cleaned.faces).Ok()) {
-      usable = &cleaned;
+      usable = std::move(cleaned);
+      have_usable = true;
       prepared.repaired = true;
     }
   }
+  if (have_usable) usable_in_frame = to_frame(usable);
 
-  TriangleMesh rebuilt;
-  if (usable == nullptr) {
+  if (!have_usable) {
     // Repaired (RepairMeshForSkeleton: welds, hole filling, parts enclosed
     // or apart dropped, the rest merged) into a mesh that keeps the body,
     // refused when that loses more than kMaxLostAreaFraction of the
     // surface; then resized like any valid mesh.
     const Topology original = TopologyOf(mesh);
+    const TriangleMesh in_frame = to_frame(mesh);
     MeshRepairResult repair =
-        RepairMeshForSkeleton(mesh.vertices, mesh.faces, options.repair_options);
+        RepairMeshForSkeleton(in_frame.vertices, in_frame.faces, options.repair_options);
     try {
       ThrowIfRepairLostTooMuch(repair, source);
     } catch (const std::invalid_argument& error) {
@@ -490,49 +708,64 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     prepared.lost_area_fraction = repair.lost_area_fraction;
     prepared.num_parts_dropped = repair.parts_dropped;
     prepared.repair_seconds = repair.seconds;
-    rebuilt.vertices = std::move(repair.vertices);
-    rebuilt.faces = std::move(repair.faces);
-    const MeshPreconditions after = CheckSkeletonPreconditions(rebuilt.vertices, rebuilt.faces);
-    if (!after.Ok()) {
-      throw std::logic_error(source + ": internal error: the repaired mesh is " + after.message);
+    usable_in_frame.vertices = std::move(repair.vertices);
+    usable_in_frame.faces = std::move(repair.faces);
+    usable = from_frame(usable_in_frame);
+    for (const TriangleMesh* repaired : {&usable, &usable_in_frame}) {
+      const MeshPreconditions after =
+          CheckSkeletonPreconditions(repaired->vertices, repaired->faces);
+      if (!after.Ok()) {
+        throw std::logic_error(source + ": internal error: the repaired mesh is " +
+                               after.message);
+      }
     }
-    usable = &rebuilt;
     prepared.input_genus = original.genus;
     prepared.input_parts = original.parts;
   }
 
   {
     // The topology the resizing must keep: the input's, or the repair's.
-    const Topology input = TopologyOf(*usable);
+    const Topology input = TopologyOf(usable);
     if (!prepared.repaired || prepared.num_unreferenced_removed > 0) {
       prepared.input_genus = input.genus;
       prepared.input_parts = input.parts;
     }
-    prepared.mesh = *usable;
+    prepared.mesh = usable;
+    prepared.canonical_mesh = usable_in_frame;
+    // A resized mesh is kept when both its copies keep the topology and
+    // pass the preconditions.
+    auto keeps = [&](const TriangleMesh& resized, const TriangleMesh& resized_in_frame,
+                     const std::string& what, std::string* why_not) {
+      return KeepsTopology(resized, input, what, why_not) &&
+             (!options.shape_frame || KeepsTopology(resized_in_frame, input, what, why_not));
+    };
     // Reduce by voxels when that keeps the topology (fast), else by edge
     // collapse; refine by subdivision. Collapse and subdivision keep the
     // topology by construction (voxels join parts closer than a voxel and
     // close handles).
     const bool reduce =
-        options.target_vertices > 0 && usable->NumVertices() > options.target_vertices;
-    const bool refine = !reduce && usable->NumVertices() < options.min_vertices;
+        options.target_vertices > 0 && usable.NumVertices() > options.target_vertices;
+    const bool refine = !reduce && usable.NumVertices() < options.min_vertices;
     if (reduce && options.voxels_first) {
       VoxelRemeshOptions remesh = options.remesh;
       remesh.target_vertices = options.target_vertices;
       std::string why_not;
       try {
-        VoxelRemeshResult rebuilt = RemeshByVoxels(*usable, remesh);
-        if (rebuilt.mesh.NumFaces() > 0 &&
-            KeepsTopology(rebuilt.mesh, input, "the voxel re-extraction", &why_not)) {
-          prepared.reduced = reduce;
-          prepared.refined = refine;
-          prepared.method = "voxel remesh";
-          prepared.mesh = std::move(rebuilt.mesh);
-          prepared.remesh_spacing = rebuilt.spacing;
-          prepared.remesh_closing_radius = rebuilt.closing_radius;
-          prepared.num_parts_dropped = rebuilt.num_parts_dropped;
-        } else if (rebuilt.mesh.NumFaces() == 0) {
+        VoxelRemeshResult rebuilt = RemeshByVoxels(usable_in_frame, remesh);
+        if (rebuilt.mesh.NumFaces() == 0) {
           why_not = "the voxel re-extraction enclosed no volume";
+        } else {
+          TriangleMesh turned_back = from_frame(rebuilt.mesh);
+          if (keeps(turned_back, rebuilt.mesh, "the voxel re-extraction", &why_not)) {
+            prepared.reduced = reduce;
+            prepared.refined = refine;
+            prepared.method = "voxel remesh";
+            prepared.mesh = std::move(turned_back);
+            prepared.canonical_mesh = std::move(rebuilt.mesh);
+            prepared.remesh_spacing = rebuilt.spacing;
+            prepared.remesh_closing_radius = rebuilt.closing_radius;
+            prepared.num_parts_dropped = rebuilt.num_parts_dropped;
+          }
         }
       } catch (const std::invalid_argument& error) {
         why_not = std::string("the voxel re-extraction failed: ") + error.what();
@@ -541,25 +774,40 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     }
     if ((reduce || refine) && prepared.method == "as is") {
       const std::string what = reduce ? "the decimation" : "the subdivision";
-      TriangleMesh resized;
+      TriangleMesh resized, resized_in_frame;
       std::string why_not;
       try {
         if (reduce) {
+          // Decimated in the frame (same coordinates, same collapses, for
+          // the mesh turned); the kept vertices keep their input positions.
           DecimateOptions decimate = options.decimate;
           decimate.target_vertices = options.target_vertices;
-          resized = DecimateMesh(*usable, decimate);
+          std::vector<int> kept;
+          resized_in_frame = DecimateMesh(usable_in_frame, decimate, &kept);
+          resized.faces = resized_in_frame.faces;
+          resized.vertices.resize(static_cast<int>(kept.size()), 3);
+          for (size_t v = 0; v < kept.size(); ++v) {
+            resized.vertices.row(static_cast<int>(v)) = usable.vertices.row(kept[v]);
+          }
         } else {
-          resized = SubdivideMesh(*usable, options.min_vertices, options.subdivision);
+          // Subdivision only looks at connectivity: the same faces in both,
+          // each from its own corners.
+          resized = SubdivideMesh(usable, options.min_vertices, options.subdivision);
+          resized_in_frame =
+              options.shape_frame
+                  ? SubdivideMesh(usable_in_frame, options.min_vertices, options.subdivision)
+                  : resized;
         }
       } catch (const std::invalid_argument& error) {
         // A face OpenMesh refuses, which the preconditions rule out.
         why_not = what + " failed: " + error.what();
       }
-      if (why_not.empty() && KeepsTopology(resized, input, what, &why_not)) {
+      if (why_not.empty() && keeps(resized, resized_in_frame, what, &why_not)) {
         prepared.reduced = reduce;
         prepared.refined = refine;
         prepared.method = reduce ? "decimated" : "subdivided";
         prepared.mesh = std::move(resized);
+        prepared.canonical_mesh = std::move(resized_in_frame);
       } else {
         prepared.fallback += (prepared.fallback.empty() ? "" : "; ") + why_not + "; used as is";
       }

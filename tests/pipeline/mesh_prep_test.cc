@@ -771,3 +771,210 @@ TEST(MeshPrepTest, CoarseBodyIsSubdividedOnItsOwnSurface) {
 
 }  // namespace
 }  // namespace poseinit
+
+namespace poseinit {
+namespace {
+
+Eigen::Matrix3d Turn(double degrees, const Eigen::Vector3d& axis) {
+  return Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()).toRotationMatrix();
+}
+
+TriangleMesh Turned(const TriangleMesh& mesh, const Eigen::Matrix3d& rotation,
+                    const Eigen::Vector3d& shift) {
+  TriangleMesh turned;
+  turned.faces = mesh.faces;
+  turned.vertices = (mesh.vertices * rotation.transpose()).rowwise() + shift.transpose();
+  return turned;
+}
+
+// The largest distance between vertex i of `a` turned back (R^T (p - t))
+// and vertex i of `b`; infinity when their counts differ.
+double LargestOffsetTurnedBack(const TriangleMesh& a, const Eigen::Matrix3d& rotation,
+                               const Eigen::Vector3d& shift, const TriangleMesh& b) {
+  if (a.NumVertices() != b.NumVertices()) return std::numeric_limits<double>::infinity();
+  double largest = 0.0;
+  for (int v = 0; v < a.NumVertices(); ++v) {
+    const Eigen::Vector3d back = rotation.transpose() * (a.vertices.row(v).transpose() - shift);
+    largest = std::max(largest, (back - b.vertices.row(v).transpose()).norm());
+  }
+  return largest;
+}
+
+// The largest distance from a vertex of `a` to the nearest vertex of `b`
+// (brute force; a few thousand vertices).
+double LargestNearestDistance(const TriangleMesh& a, const TriangleMesh& b) {
+  double largest = 0.0;
+  for (int v = 0; v < a.NumVertices(); ++v) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int w = 0; w < b.NumVertices(); ++w) {
+      nearest = std::min(nearest, (a.vertices.row(v) - b.vertices.row(w)).squaredNorm());
+    }
+    largest = std::max(largest, std::sqrt(nearest));
+  }
+  return largest;
+}
+
+// A prism of equilateral triangles (circumradius `radius`, corners at 0,
+// 120 and 240 degrees about z) from z = -half_length to half_length, capped
+// by fans about the caps' centres; the corner at 0 degrees pulled out by
+// `pull` at the top (so that only the plane y = 0 is a mirror).
+TriangleMesh TriangularPrism(double radius, double half_length, double pull) {
+  TriangleMesh prism;
+  prism.vertices.resize(8, 3);
+  for (int k = 0; k < 3; ++k) {
+    const double angle = 2 * kPi * k / 3, r = radius + (k == 0 ? pull : 0.0);
+    prism.vertices.row(k) << radius * std::cos(angle), radius * std::sin(angle), -half_length;
+    prism.vertices.row(3 + k) << r * std::cos(angle), r * std::sin(angle), half_length;
+  }
+  prism.vertices.row(6) << 0, 0, -half_length;
+  prism.vertices.row(7) << 0, 0, half_length;
+  std::vector<std::array<int, 3>> faces;
+  for (int k = 0; k < 3; ++k) {
+    const int n = (k + 1) % 3;
+    faces.push_back({k, n, 3 + n});
+    faces.push_back({k, 3 + n, 3 + k});
+    faces.push_back({6, n, k});
+    faces.push_back({7, 3 + k, 3 + n});
+  }
+  prism.faces.resize(static_cast<int>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    prism.faces.row(static_cast<int>(f)) << faces[f][0], faces[f][1], faces[f][2];
+  }
+  return prism;
+}
+
+struct NamedTurn {
+  std::string name;
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d shift;
+};
+
+// The orientations of `evaluate --orientations` that are not the identity,
+// and one about a skew axis, each with a shift.
+std::vector<NamedTurn> TestTurns() {
+  return {{"zup", Turn(90, Eigen::Vector3d::UnitX()), Eigen::Vector3d(0.3, -1.2, 2.0)},
+          {"upside-down", Turn(180, Eigen::Vector3d::UnitZ()), Eigen::Vector3d(0, 1.8, 0)},
+          {"yaw90", Turn(90, Eigen::Vector3d::UnitY()), Eigen::Vector3d::Zero()},
+          {"tilt30", Turn(30, Eigen::Vector3d::UnitX()), Eigen::Vector3d(-5, 0.1, 3)},
+          {"skew", Turn(57, Eigen::Vector3d(1, 2, 3)), Eigen::Vector3d(10, 20, -7)}};
+}
+
+}  // namespace
+
+// A mesh's frame turns with it: centre, axes (the same signs) and spreads.
+// On a lumpy box (a 3 x 2 x 1 box with a corner pulled out, so that no
+// third moment vanishes) the axes are the box's edges.
+TEST(MeshPrepTest, ShapeFrameTurnsWithTheMesh) {
+  TriangleMesh box = testing_meshes::MakeBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 2, 1));
+  int corner = 0;
+  for (int v = 0; v < box.NumVertices(); ++v) {
+    if (box.vertices.row(v).sum() > box.vertices.row(corner).sum()) corner = v;
+  }
+  box.vertices.row(corner) += Eigen::RowVector3d(0.2, 0.2, 0.2);
+  const ShapeFrame frame = ShapeFrameOf(box);
+  EXPECT_NEAR(frame.rotation.determinant(), 1.0, 1e-12);
+  EXPECT_GT(frame.spread[0], frame.spread[1]);
+  EXPECT_GT(frame.spread[1], frame.spread[2]);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(std::abs(frame.rotation(i, i)), 1.0, 0.02) << "axis " << i;
+  }
+  EXPECT_FALSE(frame.tie_broken);
+  for (const NamedTurn& turn : TestTurns()) {
+    const ShapeFrame turned = ShapeFrameOf(Turned(box, turn.rotation, turn.shift));
+    EXPECT_LT((turned.rotation - turn.rotation * frame.rotation).norm(), 1e-12) << turn.name;
+    EXPECT_LT((turned.centre - (turn.rotation * frame.centre + turn.shift)).norm(), 1e-12)
+        << turn.name;
+    EXPECT_LT((turned.spread - frame.spread).norm(), 1e-12) << turn.name;
+  }
+  // A triangular prism along z (radius 1, 4 long) has equal spreads across
+  // it; its in-plane third moment is largest towards a corner, and one
+  // corner pulled out by 1e-4 at the top makes that one the largest: the
+  // tie is broken by a rule that turns with the mesh (the mirror's normal,
+  // y, has no third moment and is the right-handed axis).
+  const TriangleMesh prism = TriangularPrism(1.0, 2.0, 1e-4);
+  const ShapeFrame tied = ShapeFrameOf(prism);
+  std::cout << "prism: spreads " << tied.spread.transpose() << ", tie broken "
+            << tied.tie_broken << ", second axis " << tied.rotation.col(1).transpose() << "\n";
+  EXPECT_TRUE(tied.tie_broken);
+  EXPECT_NEAR(std::abs(tied.rotation(2, 0)), 1.0, 1e-9);
+  // The second axis points at the pulled corner (+x).
+  EXPECT_NEAR(tied.rotation(0, 1), 1.0, 1e-6);
+  for (const NamedTurn& turn : TestTurns()) {
+    const ShapeFrame turned = ShapeFrameOf(Turned(prism, turn.rotation, turn.shift));
+    EXPECT_TRUE(turned.tie_broken) << turn.name;
+    EXPECT_LT((turned.rotation - turn.rotation * tied.rotation).norm(), 1e-9) << turn.name;
+  }
+}
+
+// A generated body of over 5000 vertices, turned by each of the
+// orientations and a skew turn and shifted: its prepared mesh is the
+// body's prepared mesh turned and shifted, vertex for vertex, by the voxels
+// (the default) and by the decimation, with the body's genus and one part.
+// The tolerance, 1e-9 m on a 1.75 m body: both come from the same
+// coordinates in the frame (equal to the bit unless a coordinate sits
+// within rounding of a multiple of the frame's 60 nm quantum), so what
+// differs is the turn into and out of the frame, a few ulps (1e-15 m).
+// Without the frame, the voxels of the tilted body are not the upright
+// body's voxels tilted.
+TEST(MeshPrepTest, TurnedBodyGivesTheTurnedPreparedMesh) {
+  const SyntheticHuman human = MakeSyntheticHuman(NamedPose("walking"), BodyShape());
+  ASSERT_GT(human.mesh.NumVertices(), 5000);
+  const std::pair<int, int> topology = GenusAndParts(human.mesh);
+  ASSERT_EQ(topology, std::make_pair(0, 1));
+  constexpr double kTolerance = 1e-9;
+  MeshPrepOptions decimate;
+  decimate.voxels_first = false;
+  for (const auto& [method, options] :
+       std::vector<std::pair<std::string, MeshPrepOptions>>{{"voxel remesh", MeshPrepOptions()},
+                                                            {"decimated", decimate}}) {
+    const PreparedMesh upright = PrepareMeshForSkeleton(human.mesh, "body", options);
+    ASSERT_EQ(upright.method, method) << upright.fallback;
+    EXPECT_EQ(GenusAndParts(upright.mesh), topology);
+    for (const NamedTurn& turn : TestTurns()) {
+      const PreparedMesh turned = PrepareMeshForSkeleton(
+          Turned(human.mesh, turn.rotation, turn.shift), "turned body", options);
+      const double offset =
+          LargestOffsetTurnedBack(turned.mesh, turn.rotation, turn.shift, upright.mesh);
+      std::cout << method << ", " << turn.name << ": " << turned.output_vertices
+                << " vertices (upright " << upright.output_vertices << "), largest offset "
+                << offset << " m\n";
+      EXPECT_EQ(turned.method, method) << turn.name;
+      EXPECT_LE(offset, kTolerance) << method << ", " << turn.name;
+      EXPECT_TRUE(turned.mesh.faces == upright.mesh.faces) << method << ", " << turn.name;
+      EXPECT_TRUE(turned.canonical_mesh.faces == upright.canonical_mesh.faces);
+      EXPECT_LE((turned.canonical_mesh.vertices - upright.canonical_mesh.vertices)
+                    .cwiseAbs()
+                    .maxCoeff(),
+                kTolerance)
+          << method << ", " << turn.name;
+      EXPECT_EQ(GenusAndParts(turned.mesh), topology) << method << ", " << turn.name;
+      EXPECT_EQ(turned.output_genus, 0);
+      EXPECT_EQ(turned.output_parts, 1);
+      EXPECT_TRUE(PassesPreconditions(turned.mesh));
+      // The mesh is the canonical one out of the frame (to the frame's
+      // quantum: the decimation's kept vertices are the input's, unrounded).
+      EXPECT_LE((FromShapeFrame(turned.canonical_mesh, turned.frame).vertices - turned.mesh.vertices)
+                    .cwiseAbs()
+                    .maxCoeff(),
+                turned.frame.quantum);
+    }
+  }
+
+  // In the mesh's own coordinates, the voxels of the tilted body are other
+  // vertices than the upright body's tilted (on a 6 mm grid, a few mm off).
+  MeshPrepOptions axis_aligned;
+  axis_aligned.shape_frame = false;
+  const NamedTurn tilt = TestTurns()[3];
+  const PreparedMesh upright = PrepareMeshForSkeleton(human.mesh, "body", axis_aligned);
+  const PreparedMesh tilted = PrepareMeshForSkeleton(
+      Turned(human.mesh, tilt.rotation, tilt.shift), "tilted body", axis_aligned);
+  const TriangleMesh back = Turned(tilted.mesh, tilt.rotation.transpose(),
+                                   -tilt.rotation.transpose() * tilt.shift);
+  const double nearest = LargestNearestDistance(back, upright.mesh);
+  std::cout << "axis-aligned voxels, tilt30: " << tilted.output_vertices << " vertices (upright "
+            << upright.output_vertices << "), largest distance to the nearest upright vertex "
+            << nearest << " m\n";
+  EXPECT_GT(nearest, 1e-4);
+}
+
+}  // namespace poseinit

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "poseinit/visualhull/mesh.h"
 
@@ -38,8 +39,10 @@ struct DecimateOptions {
 /// closed, 2-manifold, consistently oriented mesh (CheckSkeletonPreconditions);
 /// throws std::invalid_argument ("DecimateMesh: ...") for options that fail
 /// Check or a face OpenMesh refuses (a non-manifold one). Deterministic:
-/// the same input gives the same output bytes.
-TriangleMesh DecimateMesh(const TriangleMesh& mesh, const DecimateOptions& options = {});
+/// the same input gives the same output bytes. `kept` (if not null)
+/// receives, for each output vertex, its index in the input.
+TriangleMesh DecimateMesh(const TriangleMesh& mesh, const DecimateOptions& options = {},
+                          std::vector<int>* kept = nullptr);
 
 /// How SubdivideMesh splits faces.
 enum class SubdivisionScheme {

@@ -5,8 +5,13 @@
 // voxels, or by edge collapse where the voxels change the topology) and
 // subdivided when too coarse. Resizing never changes the topology: an
 // unchecked voxel re-extraction did (arms hanging a few millimetres from
-// the trunk fused with it, and the skeleton had no arms).
+// the trunk fused with it, and the skeleton had no arms). Repair and
+// resizing run in the shape's own frame (ShapeFrameOf), so that a turned
+// mesh is prepared into the same shape turned: voxels on an axis-aligned
+// grid otherwise gave a Z-up body other limbs than the same body Y-up.
 #pragma once
+
+#include <Eigen/Core>
 
 #include <array>
 #include <string>
@@ -89,6 +94,55 @@ struct VoxelRemeshResult {
 VoxelRemeshResult RemeshByVoxels(const TriangleMesh& mesh,
                                  const VoxelRemeshOptions& options = VoxelRemeshOptions());
 
+/// A frame that turns with the shape: the centroid of its surface and its
+/// principal axes, so that mesh = canonical turned by rotation and moved to
+/// centre (p = rotation * q + centre).
+struct ShapeFrame {
+  /// Area-weighted centroid of the surface, mesh units.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  /// Columns: the frame's axes in the mesh's coordinates (a rotation,
+  /// determinant +1), by decreasing spread.
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  /// Root-mean-square distance of the surface from the centre along each
+  /// axis, mesh units (the square roots of the area-weighted second
+  /// moments), decreasing.
+  Eigen::Vector3d spread = Eigen::Vector3d::Zero();
+  /// How each axis's sign was fixed: "third moment" (the surface's third
+  /// moment along it is positive) or "right-handed" (the cross product of
+  /// the other two: the one whose third moment is the smallest fraction of
+  /// spread^3, as a mirror-symmetric body's left-right axis is).
+  std::array<std::string, 3> sign_rule = {"third moment", "third moment", "right-handed"};
+  /// True when two spreads were within kShapeFrameTie of each other and the
+  /// axes in their plane were fixed by the direction of the largest third
+  /// moment in it (a shape round about an axis).
+  bool tie_broken = false;
+  /// Coordinates in the frame are rounded to multiples of this, mesh units
+  /// (a power of two, about 6e-8 of the largest spread): a mesh and the
+  /// same mesh turned then give the same canonical coordinates to the bit,
+  /// not only to rounding.
+  double quantum = 0.0;
+};
+
+/// Spreads closer than this fraction are a tie (ShapeFrame::tie_broken).
+constexpr double kShapeFrameTie = 1e-3;
+
+/// The frame of a triangle soup (unreferenced vertices ignored; each face
+/// weighs its area, a third at each corner): centre, principal axes by
+/// decreasing second moment, the signs of the two axes with the largest
+/// normalised third moment made positive and the third axis their cross
+/// product. Rotating and moving the mesh rotates and moves its frame with
+/// it, up to rounding (and for a shape with two mirror planes or no
+/// distinct axes, up to the choice the rules leave). The identity at the
+/// bounding box's centre for a mesh without area. Throws nothing.
+ShapeFrame ShapeFrameOf(const TriangleMesh& mesh);
+
+/// Vertices into the frame, rounded to frame.quantum: q = rotation^T (p -
+/// centre).
+TriangleMesh ToShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame);
+
+/// Vertices out of the frame: p = rotation q + centre.
+TriangleMesh FromShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame);
+
 /// Options of PrepareMeshForSkeleton.
 struct MeshPrepOptions {
   /// Repair meshes that fail the skeleton's preconditions
@@ -116,6 +170,12 @@ struct MeshPrepOptions {
   /// legs joined at the ankles). Small meshes are always subdivided: voxels
   /// that kept their topology still lost limbs of two coarse real meshes.
   bool voxels_first = true;
+  /// Repair and resize in the mesh's own frame (ShapeFrameOf), not in its
+  /// coordinates: a turned mesh then comes out as the same prepared mesh
+  /// turned (the voxel grid and the wrap turn with it, the decimation
+  /// sees the same coordinates to the bit). Off: in the mesh's
+  /// coordinates, as before issue 20's second session.
+  bool shape_frame = true;
   /// How a small mesh is subdivided.
   SubdivisionScheme subdivision = SubdivisionScheme::kMidpoint;
   /// Everything of the decimation but its target (which comes from
@@ -132,8 +192,20 @@ struct MeshPrepOptions {
 
 /// The mesh to skeletonise and what was done to get it.
 struct PreparedMesh {
-  /// Passes CheckSkeletonPreconditions.
+  /// Passes CheckSkeletonPreconditions; in the input's coordinates.
   TriangleMesh mesh;
+  /// The same mesh (same vertex order and faces) in `frame`, in which it
+  /// was made: for a mesh and the same mesh turned, the same coordinates
+  /// (to the bit, unless a rule of ShapeFrameOf was left a choice), so that
+  /// a stage computed on it and turned back by the frame does not depend on
+  /// the mesh's orientation either. mesh = FromShapeFrame(canonical_mesh,
+  /// frame) within frame.quantum (the input's vertices that the
+  /// preparation kept are the input's exactly in `mesh`, rounded to the
+  /// quantum here).
+  TriangleMesh canonical_mesh;
+  /// The frame the preparation worked in (the identity at the origin
+  /// without options.shape_frame).
+  ShapeFrame frame;
   /// Rebuilt because the input failed the preconditions.
   bool repaired = false;
   /// Made smaller because the input had more than target_vertices vertices.
