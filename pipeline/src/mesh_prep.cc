@@ -689,10 +689,12 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     // or apart dropped, the rest merged) into a mesh that keeps the body,
     // refused when that loses more than kMaxLostAreaFraction of the
     // surface; then resized like any valid mesh.
+    // In the input's coordinates: its exact steps (welds, unions of parts)
+    // need the input's exact planes (a turned box is no longer flat to the
+    // bit, and corefinement then cuts slivers).
     const Topology original = TopologyOf(mesh);
-    const TriangleMesh in_frame = to_frame(mesh);
     MeshRepairResult repair =
-        RepairMeshForSkeleton(in_frame.vertices, in_frame.faces, options.repair_options);
+        RepairMeshForSkeleton(mesh.vertices, mesh.faces, options.repair_options);
     try {
       ThrowIfRepairLostTooMuch(repair, source);
     } catch (const std::invalid_argument& error) {
@@ -708,9 +710,9 @@ PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string&
     prepared.lost_area_fraction = repair.lost_area_fraction;
     prepared.num_parts_dropped = repair.parts_dropped;
     prepared.repair_seconds = repair.seconds;
-    usable_in_frame.vertices = std::move(repair.vertices);
-    usable_in_frame.faces = std::move(repair.faces);
-    usable = from_frame(usable_in_frame);
+    usable.vertices = std::move(repair.vertices);
+    usable.faces = std::move(repair.faces);
+    usable_in_frame = to_frame(usable);
     for (const TriangleMesh* repaired : {&usable, &usable_in_frame}) {
       const MeshPreconditions after =
           CheckSkeletonPreconditions(repaired->vertices, repaired->faces);

@@ -5,10 +5,11 @@
 // voxels, or by edge collapse where the voxels change the topology) and
 // subdivided when too coarse. Resizing never changes the topology: an
 // unchecked voxel re-extraction did (arms hanging a few millimetres from
-// the trunk fused with it, and the skeleton had no arms). Repair and
-// resizing run in the shape's own frame (ShapeFrameOf), so that a turned
-// mesh is prepared into the same shape turned: voxels on an axis-aligned
-// grid otherwise gave a Z-up body other limbs than the same body Y-up.
+// the trunk fused with it, and the skeleton had no arms). Resizing runs in
+// the shape's own frame (ShapeFrameOf), so that a turned mesh is prepared
+// into the same shape turned: voxels on an axis-aligned grid otherwise gave
+// a Z-up body other limbs than the same body Y-up. The repair stays in the
+// input's coordinates (its exact unions need the input's exact planes).
 #pragma once
 
 #include <Eigen/Core>
@@ -170,11 +171,15 @@ struct MeshPrepOptions {
   /// legs joined at the ankles). Small meshes are always subdivided: voxels
   /// that kept their topology still lost limbs of two coarse real meshes.
   bool voxels_first = true;
-  /// Repair and resize in the mesh's own frame (ShapeFrameOf), not in its
-  /// coordinates: a turned mesh then comes out as the same prepared mesh
-  /// turned (the voxel grid and the wrap turn with it, the decimation
-  /// sees the same coordinates to the bit). Off: in the mesh's
-  /// coordinates, as before issue 20's second session.
+  /// Resize in the mesh's own frame (ShapeFrameOf), not in its
+  /// coordinates: a valid mesh turned then comes out as the same prepared
+  /// mesh turned (the voxel grid turns with it, the decimation sees the
+  /// same coordinates to the bit). The repair runs in the input's
+  /// coordinates either way: turned, the boxes of a body in rigid parts are
+  /// no longer flat to the bit and their union's triangulation changed (a
+  /// lobed blob of 5 boxes: 1826 -> 1650 vertices, and its up was lost).
+  /// Off: everything in the mesh's coordinates, as before issue 20's second
+  /// session.
   bool shape_frame = true;
   /// How a small mesh is subdivided.
   SubdivisionScheme subdivision = SubdivisionScheme::kMidpoint;
@@ -274,8 +279,12 @@ struct PreparedMesh {
 /// refused ("SOURCE: the mesh is empty: ..."), and so is a repair that
 /// fails or loses more than kMaxLostAreaFraction of the surface area
 /// (ThrowIfRepairLostTooMuch: "SOURCE: mesh repair would lose 23% of the
-/// surface area (more than 5%): ..."). `source` names the mesh in messages
-/// (its path, say).
+/// surface area (more than 5%): ..."). With options.shape_frame (the
+/// default) the resizing works on the mesh (or the repaired mesh) in
+/// ShapeFrameOf(input), rounded to its quantum, and the result is turned
+/// back (`mesh`) and kept in the frame too (`canonical_mesh`); the
+/// topology and precondition checks hold for both. `source` names the mesh
+/// in messages (its path, say).
 PreparedMesh PrepareMeshForSkeleton(const TriangleMesh& mesh, const std::string& source,
                                     const MeshPrepOptions& options = MeshPrepOptions());
 
