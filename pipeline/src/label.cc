@@ -701,8 +701,8 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
     // noise.
     const PartLabel* crotch_label = find("crotch");
     bool knees_over_feet = false;
+    Eigen::Vector3d knees = Eigen::Vector3d::Zero();
     if (crotch_label && crotch_label->found) {
-      Eigen::Vector3d knees = Eigen::Vector3d::Zero();
       for (const int foot : feet) {
         knees += KneeBend(result->tree, data.IndexOf(crotch_label->data_vertex), foot, subject.up,
                           subject.height);
@@ -754,9 +754,48 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
         }
       }
     }
+    // Then the ankles, when they say it: each foot's corner between shin
+    // and foot opens forward (AnkleBend), however the leg is pitched, and
+    // needs no floor. Where both feet's corners agree (or there is one),
+    // together bend at least 0.004 x height^2, and knees bent by 0.02 x
+    // height or more do not point the other way, they give the facing;
+    // the rules above are the fallback (a leg without a foot, legs not
+    // found, and toes lost to noise: a foot's leaf at its heel turns the
+    // corner backwards, against the knees). They fix what the floor-based
+    // rules cannot: the splits (feet pointing away from each other, the
+    // hips' line front to back) and a subject leaning or lying.
+    bool by_ankles = false;
+    {
+      constexpr double kMinAnkleBend = 0.004;  // x height^2, both feet together
+      constexpr double kBentKnees = 0.02;      // x height, as FacingFromFeetAndKnees
+      const PartLabel* torso = find("torso");
+      const PartLabel* base = crotch_label && crotch_label->found ? crotch_label
+                              : torso && torso->found            ? torso
+                                                                 : nullptr;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double total = 0.0;
+      std::vector<Eigen::Vector3d> bends;
+      for (const int foot : base ? feet : std::vector<int>()) {
+        bends.push_back(AnkleBend(result->tree, foot, data.IndexOf(base->data_vertex), subject.up,
+                                  subject.height));
+        sum += bends.back();
+        total += bends.back().norm();
+      }
+      const bool agree = bends.size() < 2 || bends[0].dot(bends[1]) > 0;
+      const Eigen::Vector3d facing = sum.cross(subject.up.normalized()).normalized();
+      const bool knees_against = knees.norm() >= kBentKnees * subject.height && knees.dot(facing) < 0;
+      if (agree && !knees_against &&
+          sum.norm() >= kMinAnkleBend * subject.height * subject.height) {
+        estimate.facing = facing;
+        estimate.found = true;
+        estimate.agreement = sum.norm() / total;
+        across_hips = false;
+        by_ankles = true;
+      }
+    }
     if (across_hips || estimate.found) {
       subject.facing = estimate.facing;
-      subject.facing_source = across_hips ? "hips" : knees_over_feet ? "knees" : "legs";
+      subject.facing_source = across_hips ? "hips" : by_ankles ? "ankles" : knees_over_feet ? "knees" : "legs";
       confidence.facing_agreement = estimate.agreement;  // 0 when the feet gave nothing
     } else {
       subject.facing = Horizontal(Eigen::Vector3d::UnitZ(), subject.up);

@@ -574,6 +574,22 @@ Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
   return Across(best, u);
 }
 
+Eigen::Vector3d AnkleBend(const SkeletonTree& tree, int foot, int base, const Eigen::Vector3d& up,
+                          double height) {
+  // Fractions of the height, along the path from the toe.
+  constexpr double kAnkle = 0.08;
+  constexpr double kShin = 0.25;
+  constexpr double kMinPath = 0.3;
+  const std::vector<Eigen::Vector3d> path = PathPolyline(tree, foot, base, "AnkleBend");
+  double length = 0.0;
+  for (size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  if (!(height > 0) || length < kMinPath * height) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d toe = path.front();
+  const Eigen::Vector3d ankle = PointAlong(path, kAnkle * height);
+  const Eigen::Vector3d shin = PointAlong(path, kShin * height);
+  return Across((toe - shin).cross(ankle - shin), up.normalized());
+}
+
 Eigen::Vector3d FacingAcrossHips(const SkeletonTree& tree, int crotch, int foot_a, int foot_b,
                                  int torso, const std::vector<int>& hands,
                                  const Eigen::Vector3d& up, double height,

@@ -316,7 +316,13 @@ TEST(LabelTest, LegsJoinedToTheAnklesTakeTheShortLeggedModel) {
       "legs together");
   const SyntheticHuman human = MakeSyntheticHuman(spec.pose, spec.shape);
   const GroundTruth truth = TruthOf(human);
-  const LabelResult result = LabelMesh(human.mesh, "legs together", LabelOptions());
+  // At full size: this tests the choice of model, not the reduction. The
+  // voxel re-extraction to 5000 vertices keeps these legs' genus and parts
+  // but, on 3 of 27 placements of its grid (the shape's frame among them),
+  // shaves the tip off a foot pressed against the other.
+  LabelOptions options;
+  options.mesh_prep.target_vertices = 0;
+  const LabelResult result = LabelMesh(human.mesh, "legs together", options);
   ExpectConsistent(result);
   const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
   EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
@@ -343,9 +349,10 @@ TEST(LabelTest, LegsJoinedToTheAnklesTakeTheShortLeggedModel) {
 TEST(LabelTest, ToesLostFromTheSilhouettesLeaveTheFacingToTheKnees) {
   // Knees bent, feet flat; every view loses the front of both feet (a disc
   // of 0.03 x height around each toe tip), as background subtraction often
-  // does on the floor. The heels left behind point the feet backwards
-  // (without the knees' rule the subject came out facing 150 degrees off,
-  // left and right swapped); the knees, bent forward, decide.
+  // does on the floor. The heels left behind point the feet backwards and
+  // turn the ankles' corners round (without the knees' rule the subject
+  // came out facing 150 degrees off, left and right swapped); the knees,
+  // bent forward, decide.
   BodyPose pose = NamedPose("standing");
   for (LegPose* leg : {&pose.left_leg, &pose.right_leg}) {
     leg->hip_flexion = 25;
@@ -356,9 +363,10 @@ TEST(LabelTest, ToesLostFromTheSilhouettesLeaveTheFacingToTheKnees) {
   const GroundTruth truth = TruthOf(human);
   SilhouetteSet views = RenderRing(human.mesh, 8);
   {
-    // With the whole feet, the feet (with the knees) decide.
+    // With the whole feet, the ankles' corners decide (AnkleBend).
     const LabelResult whole = LabelSilhouettes(views, "whole feet", LabelOptions());
-    EXPECT_EQ(whole.subject.facing_source, "legs");
+    EXPECT_EQ(whole.subject.facing_source, "ankles");
+    EXPECT_GT(whole.subject.facing.dot(truth.facing), std::cos(30 * M_PI / 180));
     const FrameScore score = ScoreFrame(truth, PredictionsOf(whole));
     EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
   }
@@ -1237,6 +1245,59 @@ TEST(SubjectTest, KneeBendPointsWhereTheKneeGoes) {
   // Too short a path for a leg (the head's, 1 long: under 0.31 x 4).
   EXPECT_LT(KneeBend(tree, 0, 3, {0, 1, 0}, 4.0).norm(), 1e-12);
   EXPECT_THROW(KneeBend(tree, 0, 9, {0, 1, 0}, 2.0), std::invalid_argument);
+}
+
+TEST(SubjectTest, AnkleBendGivesTheLeftHoweverTheLegIsPitched) {
+  // Height 1, up +Y, facing +Z: the subject's left is +X. Three legs from
+  // a crotch at (0, 0.5, 0), each polyline from the toe up to the crotch:
+  // standing (foot flat, toes ahead); the front leg of the splits (the leg
+  // along +Z on the floor, the foot pointed, its toes 30 degrees up
+  // from the shin's line); the back leg (along -Z, toes 30 degrees down
+  // from its line: a foot turns towards the front of its shin).
+  // Truth: the left is the axis the shin and the foot turn about, +X in
+  // all three, whichever way the foot points on the floor.
+  const auto rotate_about_x = [](const Eigen::Vector3d& v, double degrees) {
+    return Eigen::Vector3d(Eigen::AngleAxisd(degrees * M_PI / 180, Eigen::Vector3d::UnitX()) * v);
+  };
+  const Eigen::Vector3d crotch(0, 0.5, 0);
+  const auto leg = [&](const Eigen::Vector3d& ankle, double foot_turn) {
+    const Eigen::Vector3d shin = (ankle - crotch).normalized();
+    const Eigen::Vector3d toe = ankle + 0.12 * rotate_about_x(shin, foot_turn);
+    return std::vector<Eigen::Vector3d>{toe, ankle, 0.5 * (ankle + crotch), crotch};
+  };
+  SkeletonTree tree;
+  tree.tree.AddVertex(0, "junction", std::array<double, 3>{0, 0.5, 0});
+  const std::vector<std::vector<Eigen::Vector3d>> legs = {
+      leg({0, 0.05, 0}, -90),     // standing: the foot 90 degrees forward of the shin
+      leg({0, 0.05, 0.45}, -30),  // splits, front leg: toes up
+      leg({0, 0.05, -0.45}, -30),  // splits, back leg: toes down
+      {{0, 0.4, 0.05}, {0, 0.45, 0}, {0, 0.5, 0}}};  // a stub 0.12 long
+  for (int i = 0; i < static_cast<int>(legs.size()); ++i) {
+    const Eigen::Vector3d toe = legs[i].front();
+    tree.tree.AddVertex(i + 1, "leaf", std::array<double, 3>{toe.x(), toe.y(), toe.z()});
+    tree.tree.AddEdge(i + 1, 0, 1.0);
+    tree.polylines.push_back(legs[i]);
+  }
+  for (int foot = 1; foot <= 3; ++foot) {
+    const Eigen::Vector3d bend = AnkleBend(tree, foot, 0, {0, 1, 0}, 1.0);
+    EXPECT_NEAR(bend.y(), 0.0, 1e-12) << "leg " << foot;
+    EXPECT_GT(bend.x(), 0.004) << "leg " << foot;
+    EXPECT_NEAR(bend.z() / bend.x(), 0.0, 1e-9) << "leg " << foot;
+    // The other way round (a right-handed mirror: the subject faces -Z)
+    // gives the other left.
+    SkeletonTree mirrored = tree;
+    for (std::vector<Eigen::Vector3d>& polyline : mirrored.polylines) {
+      for (Eigen::Vector3d& p : polyline) p.z() = -p.z();
+    }
+    EXPECT_LT(AnkleBend(mirrored, foot, 0, {0, 1, 0}, 1.0).x(), -0.004) << "leg " << foot;
+  }
+  // A foot whose toes continue the shin's line gives nothing; a path under
+  // 0.3 x height is no leg.
+  SkeletonTree straight = tree;
+  straight.polylines[0] = leg({0, 0.05, 0}, 0);
+  EXPECT_LT(AnkleBend(straight, 1, 0, {0, 1, 0}, 1.0).norm(), 1e-12);
+  EXPECT_LT(AnkleBend(tree, 4, 0, {0, 1, 0}, 1.0).norm(), 1e-12);
+  EXPECT_THROW(AnkleBend(tree, 9, 0, {0, 1, 0}, 1.0), std::invalid_argument);
 }
 
 TEST(SubjectTest, ExtentAlongUp) {

@@ -222,6 +222,22 @@ std::vector<int> SpursBesideCutLeaves(const SkeletonTree& tree, double cut_dista
 Eigen::Vector3d KneeBend(const SkeletonTree& tree, int crotch, int foot,
                          const Eigen::Vector3d& up, double height);
 
+/// Which way a leg's ankle bends, as the subject's left made horizontal:
+/// along the skeleton path of `tree` from the foot's vertex index `foot`
+/// (its leaf, at the toes) towards the crotch's (or torso's) index `base`,
+/// the toe T (the leaf), the ankle A (0.08 x `height` along) and the shin K
+/// (0.25 x height along) make a corner that opens forward: a foot points
+/// ahead of its shin whether the subject stands, kneels, lies or does the
+/// splits (the foot leaves the shin at 40 to 140 degrees, never backwards),
+/// so (T - K) x (A - K) is the leg's sagittal normal, on the subject's left.
+/// Returned without its component along `up`, with a length that grows
+/// with the bend (in square metres; about 0.005 to 0.01 x height^2 for a
+/// foot at right angles); zero for a path under 0.3 x height. Unlike the
+/// feet's facing (EstimateFacingFromFeet) it needs no floor and no mesh.
+/// Throws std::invalid_argument for an index out of range.
+Eigen::Vector3d AnkleBend(const SkeletonTree& tree, int foot, int base, const Eigen::Vector3d& up,
+                          double height);
+
 /// The facing across the hips: the horizontal direction perpendicular to
 /// the line between the hips (where the two legs leave the body:
 /// PointsAlongPath from tree vertex index `crotch` to each of the two foot
