@@ -226,7 +226,11 @@ TEST_P(TurnedSubjectTest, UpIsEstimatedAndTheLabelsAreRight) {
       std::acos(std::clamp(result.subject.up.dot(truth.up), -1.0, 1.0)) * 180.0 / M_PI;
   EXPECT_LT(degrees, 31.0) << "up " << result.subject.up.transpose();
   EXPECT_TRUE(std::isfinite(result.subject.up_runner_up_relative_cost));
-  EXPECT_GE(result.subject.up_runner_up_relative_cost, result.confidence.relative_cost);
+  // The runner-up (another up, more than kOtherUpDegrees away) fits no
+  // better than the fit kept, up to what the trunk's rounds may add to the
+  // best fit's cost (kTrunkUpMargin).
+  EXPECT_GE(result.subject.up_runner_up_relative_cost,
+            result.confidence.relative_cost - kTrunkUpMargin);
   const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
   EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
 }
@@ -316,12 +320,14 @@ TEST(LabelTest, LegsJoinedToTheAnklesTakeTheShortLeggedModel) {
       "legs together");
   const SyntheticHuman human = MakeSyntheticHuman(spec.pose, spec.shape);
   const GroundTruth truth = TruthOf(human);
-  // At full size: this tests the choice of model, not the reduction. The
-  // voxel re-extraction to 5000 vertices keeps these legs' genus and parts
-  // but, on 3 of 27 placements of its grid (the shape's frame among them),
-  // shaves the tip off a foot pressed against the other.
+  // The voxel re-extraction to 5000 vertices joins these legs down to the
+  // ankles, as a scan of legs pressed together is (at full size the
+  // skeleton keeps them apart and the default model fits). On 3 of 27
+  // placements of its grid, the shape's frame among them, it also shaves
+  // the tip off a foot: this tests the choice of model, so the grid stays
+  // on the mesh's own axes.
   LabelOptions options;
-  options.mesh_prep.target_vertices = 0;
+  options.mesh_prep.shape_frame = false;
   const LabelResult result = LabelMesh(human.mesh, "legs together", options);
   ExpectConsistent(result);
   const FrameScore score = ScoreFrame(truth, PredictionsOf(result));
