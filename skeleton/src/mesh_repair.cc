@@ -16,7 +16,10 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Polygon_mesh_processing/fair.h>
+#include <CGAL/Polygon_mesh_processing/refine.h>
 #include <CGAL/alpha_wrap_3.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 
 #include <algorithm>
 #include <array>
@@ -156,6 +159,133 @@ void Canonicalise(SkeletonMeshVertices* vertices, SkeletonMeshFaces* faces) {
   for (size_t f = 0; f < list.size(); ++f) {
     faces->row(static_cast<Eigen::Index>(f)) << list[f][0], list[f][1], list[f][2];
   }
+}
+
+// Holes with up to this many edges are triangulated by the exhaustive search
+// over the boundary's triangles (cubic in the length: 0.14 s at 200 edges);
+// longer ones by a fan from their centroid. Both are refined and faired.
+// CGAL's faster search, restricted to the 3D Delaunay triangulation of the
+// boundary, is not used: that triangulation reports each edge from its cell
+// of least address (TDS_3's edge iterator), so its patch depends on what
+// the process allocated before (the mannequin's rest pose filled one hole
+// with 191 or 192 vertices).
+constexpr int kMaxExhaustiveHole = 200;
+
+// Fills the hole of border halfedge `h` (a boundary cycle of `mesh`);
+// returns the number of faces added (0 when CGAL found no triangulation).
+int FillHole(Mesh& mesh, Mesh::Halfedge_index h) {
+  std::vector<Mesh::Vertex_index> loop;
+  for (const auto g : CGAL::halfedges_around_face(h, mesh)) loop.push_back(mesh.target(g));
+  std::vector<Mesh::Face_index> patch_faces;
+  std::vector<Mesh::Vertex_index> patch_vertices;
+  if (static_cast<int>(loop.size()) <= kMaxExhaustiveHole) {
+    PMP::triangulate_refine_and_fair_hole(
+        mesh, h, std::back_inserter(patch_faces), std::back_inserter(patch_vertices),
+        CGAL::parameters::use_delaunay_triangulation(false));
+    return static_cast<int>(patch_faces.size());
+  }
+  double x = 0, y = 0, z = 0;
+  for (const auto v : loop) {
+    x += mesh.point(v).x();
+    y += mesh.point(v).y();
+    z += mesh.point(v).z();
+  }
+  const double count = static_cast<double>(loop.size());
+  CGAL::Euler::fill_hole(h, mesh);
+  const auto centre = mesh.target(CGAL::Euler::add_center_vertex(h, mesh));
+  mesh.point(centre) = Point(x / count, y / count, z / count);
+  for (const auto f : CGAL::faces_around_target(mesh.halfedge(centre), mesh)) {
+    patch_faces.push_back(f);
+  }
+  std::vector<Mesh::Face_index> refined_faces;
+  patch_vertices.push_back(centre);
+  PMP::refine(mesh, patch_faces, std::back_inserter(refined_faces),
+              std::back_inserter(patch_vertices));
+  PMP::fair(mesh, patch_vertices);
+  return static_cast<int>(patch_faces.size() + refined_faces.size());
+}
+
+// A CGAL mesh of an Eigen triangle mesh (a manifold one), in its order.
+Mesh MeshOf(const SkeletonMeshVertices& vertices, const SkeletonMeshFaces& faces) {
+  Mesh mesh;
+  mesh.reserve(static_cast<Mesh::size_type>(vertices.rows()),
+               static_cast<Mesh::size_type>(3 * faces.rows() / 2),
+               static_cast<Mesh::size_type>(faces.rows()));
+  for (Eigen::Index i = 0; i < vertices.rows(); ++i) {
+    mesh.add_vertex(Point(vertices(i, 0), vertices(i, 1), vertices(i, 2)));
+  }
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    mesh.add_face(Mesh::Vertex_index(static_cast<Mesh::size_type>(faces(f, 0))),
+                  Mesh::Vertex_index(static_cast<Mesh::size_type>(faces(f, 1))),
+                  Mesh::Vertex_index(static_cast<Mesh::size_type>(faces(f, 2))));
+  }
+  return mesh;
+}
+
+// The mesh in the canonical order of Canonicalise.
+Mesh CanonicalMesh(const Mesh& mesh) {
+  SkeletonMeshVertices vertices;
+  SkeletonMeshFaces faces;
+  ToEigen(mesh, &vertices, &faces);
+  Canonicalise(&vertices, &faces);
+  return MeshOf(vertices, faces);
+}
+
+// A union's result in the canonical order, without the shells that bound a
+// cavity (the voids left between parts that overlap, oriented inward:
+// negative volume; filling them leaves the outer surface as it is);
+// `*shells` is the number of shells kept.
+// Corefinement writes its output in the order of memory addresses; what the
+// next union computes from it must not depend on that order.
+Mesh CanonicalUnion(const Mesh& mesh, int* cavities_dropped, int* shells) {
+  SkeletonMeshVertices vertices;
+  SkeletonMeshFaces faces;
+  ToEigen(mesh, &vertices, &faces);
+  Canonicalise(&vertices, &faces);
+  const int n = static_cast<int>(vertices.rows());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    Join(parent, faces(f, 0), faces(f, 1));
+    Join(parent, faces(f, 0), faces(f, 2));
+  }
+  std::map<int, double> volume;  // by the shell's least vertex
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    const Eigen::Vector3d a = vertices.row(faces(f, 0)).transpose();
+    const Eigen::Vector3d b = vertices.row(faces(f, 1)).transpose();
+    const Eigen::Vector3d c = vertices.row(faces(f, 2)).transpose();
+    volume[Find(parent, faces(f, 0))] += a.dot(b.cross(c)) / 6.0;
+  }
+  int cavities = 0;
+  for (const auto& [root, shell_volume] : volume) cavities += shell_volume < 0;
+  *shells = static_cast<int>(volume.size()) - cavities;
+  if (cavities > 0 && cavities < static_cast<int>(volume.size())) {
+    std::vector<int> index(n, -1);
+    int kept_vertices = 0;
+    for (int i = 0; i < n; ++i) {
+      if (volume[Find(parent, i)] >= 0) index[i] = kept_vertices++;
+    }
+    SkeletonMeshVertices kept(kept_vertices, 3);
+    for (int i = 0; i < n; ++i) {
+      if (index[i] >= 0) kept.row(index[i]) = vertices.row(i);
+    }
+    std::vector<std::array<int, 3>> kept_faces;
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+      if (index[faces(f, 0)] >= 0) {
+        kept_faces.push_back({index[faces(f, 0)], index[faces(f, 1)], index[faces(f, 2)]});
+      }
+    }
+    faces.resize(static_cast<Eigen::Index>(kept_faces.size()), 3);
+    for (size_t f = 0; f < kept_faces.size(); ++f) {
+      faces.row(static_cast<Eigen::Index>(f)) << kept_faces[f][0], kept_faces[f][1],
+          kept_faces[f][2];
+    }
+    vertices = std::move(kept);
+    *cavities_dropped += cavities;
+  } else {
+    *shells = static_cast<int>(volume.size());
+  }
+  return MeshOf(vertices, faces);
 }
 
 // Area and enclosed volume (divergence theorem) of an Eigen mesh.
@@ -480,11 +610,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
           (void)g;
           ++edges;
         }
-        std::vector<Mesh::Face_index> patch_faces;
-        std::vector<Mesh::Vertex_index> patch_vertices;
-        PMP::triangulate_refine_and_fair_hole(part.mesh, h, std::back_inserter(patch_faces),
-                                              std::back_inserter(patch_vertices));
-        if (!patch_faces.empty()) {
+        if (FillHole(part.mesh, h) > 0) {
           ++result.holes_filled;
           holes_edges += edges;
         }
@@ -563,6 +689,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   std::vector<int> group(parts.size());
   std::iota(group.begin(), group.end(), 0);
   std::vector<int> overlap_group = group;  // joined only by overlaps
+  std::vector<std::pair<int, int>> overlaps;  // the pairs that joined overlap groups
   const double touch = options.touch_distance * diagonal;
   for (size_t a = 0; a < alive.size(); ++a) {
     for (size_t b = a + 1; b < alive.size(); ++b) {
@@ -574,7 +701,10 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
         if (back != Contact::kApart) contact = back;
       }
       if (contact != Contact::kApart) Join(group, i, j);
-      if (contact == Contact::kOverlap) Join(overlap_group, i, j);
+      if (contact == Contact::kOverlap) {
+        Join(overlap_group, i, j);
+        overlaps.emplace_back(i, j);
+      }
     }
   }
   std::map<int, double> group_area;
@@ -629,7 +759,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
         can_unite = false;
         break;
       }
-      part.mesh = std::move(wrap);
+      part.mesh = CanonicalMesh(wrap);  // the wrap writes it in address order
       part.closed = true;
       part.tree.reset();
       ++rewrapped;
@@ -641,72 +771,155 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
     }
   }
   if (can_unite) {
-    // Closed parts that overlap: their exact union by corefinement, the
-    // largest first; kept when it is one closed manifold part.
-    std::vector<int> by_volume = kept;
-    std::stable_sort(by_volume.begin(), by_volume.end(),
-                     [&](int a, int b) { return parts[a].volume > parts[b].volume; });
-    Mesh merged = parts[by_volume[0]].mesh;
-    std::vector<int> pending(by_volume.begin() + 1, by_volume.end());
-    // A part that cannot be united yet (corefinement fails where it only
-    // touches what is merged) is tried again after the others, once.
+    // Closed parts that overlap: their exact union by corefinement, two
+    // pieces at a time along the overlaps found above, the pair of fewest
+    // faces first (each union costs about the faces of both: the small
+    // parts of a hand are united before the hand joins the arm). Every
+    // intermediate mesh is in the canonical order. A union that makes a
+    // handle neither piece had (parts that overlap in a ring: finger
+    // segments and a palm) is replaced by the alpha wrap of the two pieces,
+    // which closes rings narrower than about twice alpha and costs little
+    // while the pieces are small; a ring the wrap cannot close either (a
+    // hand on the hip) is a loop of the body, and the union keeps it.
+    struct Piece {
+      Mesh mesh;
+      int genus = 0;
+    };
+    std::vector<Piece> pieces(parts.size());
+    std::vector<int> piece_of(parts.size(), -1);
+    for (int i : kept) {
+      SkeletonMeshVertices pv;
+      SkeletonMeshFaces pf;
+      ToEigen(parts[i].mesh, &pv, &pf);
+      pieces[i].mesh = parts[i].mesh;
+      pieces[i].genus = GenusOf(pv, pf);
+      piece_of[i] = i;
+    }
+    int cavities = 0;        // shells of voids between parts, dropped
+    int rings_wrapped = 0;   // unions that made a handle, wrapped instead
+    int rings_kept = 0;      // unions that made a handle the wrap could not close
+    std::string problem;
+    std::vector<std::pair<int, int>> pending;
+    for (const auto& [i, j] : overlaps) {
+      if (piece_of[i] >= 0 && piece_of[j] >= 0) pending.emplace_back(i, j);
+    }
+    // A pair that cannot be united yet (corefinement fails where the pieces
+    // only touch) is tried again after the others, once.
     for (int pass = 0; pass < 2 && !pending.empty(); ++pass) {
-      std::vector<int> failed;
-      for (const int i : pending) {
-        Mesh first = merged;  // corefinement changes its inputs, even when it fails
-        Mesh other = parts[i].mesh;
+      std::vector<std::pair<int, int>> failed;
+      while (!pending.empty()) {
+        size_t best = 0;
+        std::size_t best_faces = 0;
+        for (size_t e = 0; e < pending.size(); ++e) {
+          const std::size_t count =
+              pieces[Find(piece_of, pending[e].first)].mesh.number_of_faces() +
+              pieces[Find(piece_of, pending[e].second)].mesh.number_of_faces();
+          if (e == 0 || count < best_faces) {
+            best = e;
+            best_faces = count;
+          }
+        }
+        const auto [i, j] = pending[best];
+        pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(best));
+        const int a = Find(piece_of, i), b = Find(piece_of, j);
+        if (a == b) continue;
+        Mesh first = pieces[a].mesh;  // corefinement changes its inputs, even when it fails
+        Mesh second = pieces[b].mesh;
         Mesh out;
         bool united = false;
         try {
-          united = PMP::corefine_and_compute_union(first, other, out);
+          united = PMP::corefine_and_compute_union(first, second, out);
         } catch (const std::exception&) {
           united = false;
         }
-        if (united) {
-          merged = std::move(out);
-        } else {
-          failed.push_back(i);
+        if (!united) {
+          failed.emplace_back(i, j);
+          continue;
         }
+        int shells = 0;
+        Mesh merged = CanonicalUnion(out, &cavities, &shells);
+        const int genus_before = pieces[a].genus + pieces[b].genus;
+        int genus = 0;
+        if (shells == 1) {
+          SkeletonMeshVertices mv;
+          SkeletonMeshFaces mf;
+          ToEigen(merged, &mv, &mf);
+          genus = GenusOf(mv, mf);
+        }
+        if (shells != 1 || genus > genus_before) {
+          std::vector<Point> ring_points;
+          std::vector<Polygon> ring_faces;
+          AppendSoup(pieces[a].mesh, &ring_points, &ring_faces);
+          AppendSoup(pieces[b].mesh, &ring_points, &ring_faces);
+          Mesh wrap;
+          CGAL::alpha_wrap_3(ring_points, ring_faces, alpha, offset, wrap);
+          int wrap_shells = 0;
+          int ignored = 0;
+          if (!wrap.is_empty() && CGAL::is_closed(wrap)) {
+            wrap = CanonicalUnion(wrap, &ignored, &wrap_shells);
+          }
+          int wrap_genus = 0;
+          if (wrap_shells == 1) {
+            SkeletonMeshVertices wv;
+            SkeletonMeshFaces wf;
+            ToEigen(wrap, &wv, &wf);
+            wrap_genus = GenusOf(wv, wf);
+          }
+          if (wrap_shells == 1 && wrap_genus <= genus_before) {
+            merged = std::move(wrap);
+            genus = wrap_genus;
+            ++rings_wrapped;
+          } else if (shells == 1) {
+            ++rings_kept;
+          } else {
+            failed.emplace_back(i, j);
+            continue;
+          }
+        }
+        const int root = std::min(a, b);
+        piece_of[std::max(a, b)] = root;
+        pieces[root].mesh = std::move(merged);
+        pieces[root].genus = genus;
+        pieces[std::max(a, b)].mesh.clear();
       }
       pending = std::move(failed);
     }
-    bool ok = pending.empty();
-    std::string problem;
-    if (!ok) problem = Plural(static_cast<long long>(pending.size()), "part", "parts") +
-                       " could not be united";
+    const int root = Find(piece_of, kept[0]);
+    bool ok = true;
+    for (int i : kept) ok = ok && Find(piece_of, i) == root;
+    if (!ok) {
+      problem = Plural(static_cast<long long>(pending.size()), "pair of parts",
+                       "pairs of parts") + " could not be united";
+    }
     if (ok) {
       SkeletonMeshVertices v;
       SkeletonMeshFaces f;
-      ToEigen(merged, &v, &f);
+      ToEigen(pieces[root].mesh, &v, &f);
       const MeshPreconditions check = CheckSkeletonPreconditions(v, f);
       ok = check.Ok();
       if (!ok) problem = "the union is " + check.message;
-      // Parts that overlap in a ring (segments and joint balls) can make
-      // handles that no part had; the wrap closes those narrower than alpha.
-      if (ok) {
-        int parts_genus = 0;
-        for (int i : kept) {
-          SkeletonMeshVertices pv;
-          SkeletonMeshFaces pf;
-          ToEigen(parts[i].mesh, &pv, &pf);
-          parts_genus += GenusOf(pv, pf);
-        }
-        const int union_genus = GenusOf(v, f);
-        if (union_genus > parts_genus) {
-          ok = false;
-          problem = "the union has " + Plural(union_genus, "handle", "handles") +
-                    ", its parts " + std::to_string(parts_genus);
-        }
-      }
     }
     if (!ok) result.steps.push_back("no union of the parts (" + problem + ")");
     if (ok) {
-      repaired = std::move(merged);
+      repaired = std::move(pieces[root].mesh);
       done = true;
       result.parts_merged = static_cast<int>(kept.size());
+      result.rings_wrapped = rings_wrapped;
+      result.cavities_filled = cavities;
+      std::string notes;
+      if (cavities > 0) notes = "filled " + Plural(cavities, "cavity", "cavities") + " between them";
+      if (rings_wrapped > 0) {
+        notes += (notes.empty() ? "" : "; ") +
+                 Plural(rings_wrapped, "ring of parts", "rings of parts") +
+                 " closed by an alpha wrap (alpha " + Fixed(alpha, 4) + ")";
+      }
+      if (rings_kept > 0) {
+        notes += (notes.empty() ? "" : "; ") + Plural(rings_kept, "ring", "rings") +
+                 " of parts wider than the wrap closes kept";
+      }
       result.steps.push_back("merged " + Plural(static_cast<long long>(kept.size()),
                                                 "overlapping part", "overlapping parts") +
-                             " by their union");
+                             " by their union" + (notes.empty() ? "" : " (" + notes + ")"));
     }
   }
   if (!done) {
@@ -739,7 +952,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
   result.volume = std::abs(AreaAndVolume(result.vertices, result.faces).second);
   result.genus = GenusOf(result.vertices, result.faces);
   result.lost_area_fraction =
-      LostAreaFraction(vertices, faces, repaired, result.input_area,
+      LostAreaFraction(vertices, faces, MeshOf(result.vertices, result.faces), result.input_area,
                        options.loss_tolerance * diagonal, options.loss_samples);
   return finish();
 }

@@ -10,11 +10,14 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "poseinit/skeleton/mcf_skeleton.h"
@@ -374,6 +377,90 @@ TEST(MeshRepairTest, TenRigidPartsAreMergedIntoOneBody) {
   EXPECT_EQ(again.lost_area_fraction, result.lost_area_fraction);
 }
 
+/// A square frame of four capsules of radius r along the sides of a square
+/// of side `side` in the z = 0 plane, each reaching r / 2 past the corners
+/// (so that no two caps coincide); with its volume (of the analytic
+/// capsules, sampled on a 2 mm grid).
+std::pair<TriangleMesh, double> SquareFrame(double side, double r) {
+  const Eigen::Vector3d corners[4] = {{0, 0, 0}, {side, 0, 0}, {side, side, 0}, {0, side, 0}};
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> segments;
+  std::vector<TriangleMesh> meshes;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d a = corners[c], b = corners[(c + 1) % 4];
+    const Eigen::Vector3d d = (b - a).normalized();
+    segments.emplace_back(a - 0.5 * r * d, b + 0.5 * r * d);
+    meshes.push_back(CapsuleMesh(segments.back().first, segments.back().second, r, 32));
+  }
+  const TriangleMesh mesh = Concatenate(meshes);
+  const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose();
+  const Eigen::Vector3d hi = mesh.vertices.colwise().maxCoeff().transpose();
+  const double h = 0.002;
+  long long inside = 0;
+  for (double x = lo.x() + h / 2; x < hi.x(); x += h) {
+    for (double y = lo.y() + h / 2; y < hi.y(); y += h) {
+      for (double z = lo.z() + h / 2; z < hi.z(); z += h) {
+        const Eigen::Vector3d q(x, y, z);
+        for (const auto& [a, b] : segments) {
+          const double t = std::clamp((q - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+          if ((q - a - t * (b - a)).norm() <= r) {
+            ++inside;
+            break;
+          }
+        }
+      }
+    }
+  }
+  return {mesh, inside * h * h * h};
+}
+
+/// Options of the ring tests: a wrap of alpha 0.02 of the diagonal (a
+/// tenth of the default's cost).
+MeshRepairOptions RingOptions() {
+  MeshRepairOptions options;
+  options.wrap_alpha = 0.02;
+  options.wrap_offset = 0.001;
+  return options;
+}
+
+// Four capsules in a square frame whose hole (1 cm across) is narrower than
+// the wrap closes (alpha 0.02 of the diagonal: 6.9 mm, gaps up to about
+// 1.4 cm): the union that closes the ring makes a handle no capsule had; it
+// is replaced by the alpha wrap of its two pieces, which fills the hole.
+TEST(MeshRepairTest, NarrowRingOfPartsIsClosed) {
+  const auto [mesh, volume] = SquareFrame(0.1, 0.045);
+  const MeshRepairResult result = RepairMeshForSkeleton(mesh.vertices, mesh.faces, RingOptions());
+  std::cout << "  " << RepairSummary(result) << "; " << result.vertices.rows() << " vertices, "
+            << 1000 * result.seconds << " ms\n";
+  ASSERT_TRUE(result.failure.empty()) << result.failure;
+  ASSERT_TRUE(CheckSkeletonPreconditions(result.vertices, result.faces).Ok());
+  EXPECT_EQ(result.parts_merged, 4);
+  EXPECT_EQ(result.rings_wrapped, 1);
+  EXPECT_FALSE(result.wrapped);  // the union, with one wrap of two pieces
+  EXPECT_EQ(Genus(result.vertices, result.faces), 0);
+  EXPECT_EQ(result.genus, 0);
+  EXPECT_LT(result.lost_area_fraction, 1e-3);
+  EXPECT_NEAR(result.volume, volume, 0.03 * volume);  // plus the hole, less the polygons
+}
+
+// The same frame with a hole of 24 cm: the wrap of the two pieces keeps the
+// handle, so the union keeps it too (a loop of the body, as a hand on the
+// hip makes): genus 1, the exact union, no wrap.
+TEST(MeshRepairTest, WideRingOfPartsIsKept) {
+  const auto [mesh, volume] = SquareFrame(0.3, 0.03);
+  const MeshRepairResult result = RepairMeshForSkeleton(mesh.vertices, mesh.faces, RingOptions());
+  std::cout << "  " << RepairSummary(result) << "; " << result.vertices.rows() << " vertices, "
+            << 1000 * result.seconds << " ms\n";
+  ASSERT_TRUE(result.failure.empty()) << result.failure;
+  ASSERT_TRUE(CheckSkeletonPreconditions(result.vertices, result.faces).Ok());
+  EXPECT_EQ(result.parts_merged, 4);
+  EXPECT_EQ(result.rings_wrapped, 0);
+  EXPECT_FALSE(result.wrapped);
+  EXPECT_EQ(Genus(result.vertices, result.faces), 1);
+  EXPECT_EQ(result.genus, 1);
+  EXPECT_EQ(result.lost_area_fraction, 0.0);
+  EXPECT_NEAR(result.volume, volume, 0.02 * volume);  // the polygons are inscribed
+}
+
 // Copies of faces (some reversed) and fins: triangles on an edge of the
 // body with a third vertex 3 cm out, so that the edge has three faces.
 TEST(MeshRepairTest, DuplicateFacesAndNonManifoldEdgesAreRemoved) {
@@ -529,6 +616,245 @@ TEST(MeshRepairTest, MalformedInputAndOptionsThrow) {
   const MeshRepairResult result = RepairMeshForSkeleton(vertices, faces);
   EXPECT_FALSE(result.failure.empty());
   EXPECT_THROW(ThrowIfRepairLostTooMuch(result, "tri.obj"), std::invalid_argument);
+}
+
+/// The inputs of the determinism tests: holes (filled; the capsule's
+/// symmetric boundary gives hole triangulations of equal weight), rigid
+/// parts (united), eyes in front of the face (wrapped) and, when the shared
+/// data is there, the GDQuest mannequin's rest pose turned half a turn (all
+/// three, and rings of parts closed by small wraps).
+std::vector<std::pair<std::string, TriangleMesh>> RepairCases(bool with_wrap = true) {
+  std::vector<std::pair<std::string, TriangleMesh>> cases;
+  const TriangleMesh capsule =
+      CapsuleMesh(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.3, 0), 0.05, 32);
+  cases.emplace_back("capsule with a hole",
+                     WithHole(capsule, Eigen::Vector3d(0.05, 0.15, 0), 0.04));
+  const SyntheticHuman human = Body("apose");
+  const Eigen::Vector3d chest = 0.5 * (human.FindJoint("spine") + human.FindJoint("neck"));
+  cases.emplace_back("16 cm hole",
+                     WithHole(human.mesh,
+                              SurfacePoint(human.mesh, chest, human.up, human.facing, 0.02),
+                              0.08));
+  cases.emplace_back("10 rigid parts", TenPartRobot().mesh);
+  if (with_wrap) cases.emplace_back("eyes before the head", WithEyes(human, -0.015));
+  const std::string mannequin =
+      std::string(POSEINIT_SHARED_DATA) + "/mannequiny/mannequiny.obj";
+  if (std::ifstream(mannequin)) {
+    TriangleMesh turned = ReadMesh(mannequin);
+    turned.vertices.col(0) *= -1;  // a half turn about the vertical, exactly
+    turned.vertices.col(2) *= -1;
+    cases.emplace_back("mannequin, turned", turned);
+  }
+  return cases;
+}
+
+void ExpectSameBytes(const MeshRepairResult& a, const MeshRepairResult& b,
+                     const std::string& what) {
+  EXPECT_EQ(a.failure, b.failure) << what;
+  EXPECT_EQ(a.steps, b.steps) << what;
+  ASSERT_EQ(a.vertices.rows(), b.vertices.rows()) << what;
+  ASSERT_EQ(a.faces.rows(), b.faces.rows()) << what;
+  EXPECT_TRUE(a.vertices == b.vertices) << what;
+  EXPECT_TRUE(a.faces == b.faces) << what;
+  EXPECT_EQ(a.lost_area_fraction, b.lost_area_fraction) << what;
+}
+
+/// Lays the heap out in one of 8 ways: free blocks of 0.5 to 32 KB between
+/// kept ones, their size growing (even patterns) or falling with the
+/// address, so that blocks allocated in turn land at rising or falling
+/// addresses; the kept blocks are returned.
+std::vector<std::vector<char>> ReshapeHeap(int pattern) {
+  std::vector<std::vector<char>> holes, guards;
+  for (int k = 0; k < 64; ++k) {
+    holes.emplace_back(static_cast<size_t>(512 * (pattern % 2 ? 64 - k : k + 1) + 97 * pattern));
+    guards.emplace_back(32);
+  }
+  for (int k = pattern / 2; k < 64; k += 1 + pattern / 2) std::vector<char>().swap(holes[k]);
+  for (auto& hole : holes) guards.push_back(std::move(hole));
+  return guards;
+}
+
+// The same input gives the same bytes whatever the process allocated
+// before. CGAL's hole search over the 3D Delaunay triangulation of the
+// boundary reports that triangulation's edges from their cell of least
+// address, which changes with where the allocator puts the cells' blocks;
+// corefinement and the alpha wrap write their output in address order.
+// Before the repair avoided the one and put every intermediate mesh in a
+// canonical order, the mannequin's rest pose filled a hole with 191 or 192
+// vertices, and its repair (turned: evaluate's yaw180) changed with it: 4
+// of these 8 heap layouts gave another mesh. Here each case is repaired
+// again with the heap laid out in each of them (ReshapeHeap).
+TEST(MeshRepairTest, SameBytesWhateverTheHeap) {
+  for (const auto& [name, mesh] : RepairCases(/*with_wrap=*/false)) {
+    const MeshRepairResult first = RepairMeshForSkeleton(mesh.vertices, mesh.faces);
+    std::cout << "  " << name << ": " << RepairSummary(first) << "; " << first.vertices.rows()
+              << " vertices, " << 1000 * first.seconds << " ms\n";
+    for (int pattern = 0; pattern < 8; ++pattern) {
+      const auto kept = ReshapeHeap(pattern);
+      const MeshRepairResult again = RepairMeshForSkeleton(mesh.vertices, mesh.faces);
+      ExpectSameBytes(again, first, name + ", heap pattern " + std::to_string(pattern));
+    }
+  }
+}
+
+// ... and whatever runs on other threads: every case on two threads at once,
+// in opposite orders (evaluate repairs frames on --threads workers).
+TEST(MeshRepairTest, SameBytesOnTwoThreadsAtOnce) {
+  const auto cases = RepairCases();
+  std::vector<MeshRepairResult> first;
+  for (const auto& [name, mesh] : cases) {
+    first.push_back(RepairMeshForSkeleton(mesh.vertices, mesh.faces));
+  }
+  std::vector<MeshRepairResult> forward(cases.size()), backward(cases.size());
+  std::thread one([&] {
+    for (size_t k = 0; k < cases.size(); ++k) {
+      forward[k] = RepairMeshForSkeleton(cases[k].second.vertices, cases[k].second.faces);
+    }
+  });
+  std::thread two([&] {
+    for (size_t k = cases.size(); k-- > 0;) {
+      backward[k] = RepairMeshForSkeleton(cases[k].second.vertices, cases[k].second.faces);
+    }
+  });
+  one.join();
+  two.join();
+  for (size_t k = 0; k < cases.size(); ++k) {
+    ExpectSameBytes(forward[k], first[k], cases[k].first + ", thread one");
+    ExpectSameBytes(backward[k], first[k], cases[k].first + ", thread two");
+  }
+}
+
+// The skeleton of a repaired mesh is the same whatever the heap and on two
+// threads at once (ComputeCurveSkeleton orders CGAL's edge collapses by
+// the edges' place in the mesh, not by address), checked as the repair is.
+TEST(MeshRepairTest, SkeletonOfTheRepairSameWhateverTheHeap) {
+  for (const auto& [name, mesh] : RepairCases(/*with_wrap=*/false)) {
+    if (name != "mannequin, turned" && name != "10 rigid parts") continue;
+    const MeshRepairResult repaired = RepairMeshForSkeleton(mesh.vertices, mesh.faces);
+    ASSERT_TRUE(repaired.failure.empty()) << name;
+    const CurveSkeleton first = ComputeCurveSkeleton(repaired.vertices, repaired.faces);
+    std::vector<CurveSkeleton> others;
+    for (int pattern = 0; pattern < 8; ++pattern) {
+      const auto kept = ReshapeHeap(pattern);
+      others.push_back(ComputeCurveSkeleton(repaired.vertices, repaired.faces));
+    }
+    CurveSkeleton one, two;
+    std::thread a([&] { one = ComputeCurveSkeleton(repaired.vertices, repaired.faces); });
+    std::thread b([&] { two = ComputeCurveSkeleton(repaired.vertices, repaired.faces); });
+    a.join();
+    b.join();
+    others.push_back(one);
+    others.push_back(two);
+    std::cout << "  " << name << ": " << first.positions.size() << " skeleton vertices, "
+              << first.edges.size() << " edges\n";
+    for (size_t k = 0; k < others.size(); ++k) {
+      const CurveSkeleton& again = others[k];
+      const std::string what = name + (k < 8 ? ", heap pattern " + std::to_string(k)
+                                              : ", thread " + std::to_string(k - 7));
+      ASSERT_EQ(again.positions.size(), first.positions.size()) << what;
+      EXPECT_EQ(again.positions, first.positions) << what;
+      EXPECT_EQ(again.radius, first.radius) << what;
+      EXPECT_EQ(again.mesh_vertices, first.mesh_vertices) << what;
+      EXPECT_EQ(again.edges, first.edges) << what;
+    }
+  }
+}
+
+/// The mesh turned a quarter about the vertical axis, exactly (a
+/// permutation of the coordinates with one sign changed): (x, y, z) ->
+/// (z, y, -x).
+SkeletonMeshVertices QuarterTurn(const SkeletonMeshVertices& vertices) {
+  SkeletonMeshVertices turned(vertices.rows(), 3);
+  turned.col(0) = vertices.col(2);
+  turned.col(1) = vertices.col(1);
+  turned.col(2) = -vertices.col(0);
+  return turned;
+}
+
+/// Number of vertices of `a` with no vertex of `b` within `tolerance`, and
+/// of faces of `a` that are not faces of `b` (through that matching).
+std::pair<int, int> Mismatches(const MeshRepairResult& a, const MeshRepairResult& b,
+                               double tolerance) {
+  std::map<std::array<long long, 3>, std::vector<int>> cells;
+  const auto cell = [&](const Eigen::RowVector3d& p) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor(p.x() / (4 * tolerance))),
+                                    static_cast<long long>(std::floor(p.y() / (4 * tolerance))),
+                                    static_cast<long long>(std::floor(p.z() / (4 * tolerance)))};
+  };
+  for (int i = 0; i < b.vertices.rows(); ++i) cells[cell(b.vertices.row(i))].push_back(i);
+  std::vector<int> match(a.vertices.rows(), -1);
+  int vertex_mismatches = 0;
+  for (int i = 0; i < a.vertices.rows(); ++i) {
+    const auto c = cell(a.vertices.row(i));
+    for (long long dx = -1; dx <= 1 && match[i] < 0; ++dx) {
+      for (long long dy = -1; dy <= 1 && match[i] < 0; ++dy) {
+        for (long long dz = -1; dz <= 1 && match[i] < 0; ++dz) {
+          const auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == cells.end()) continue;
+          for (int j : it->second) {
+            if ((a.vertices.row(i) - b.vertices.row(j)).norm() <= tolerance) match[i] = j;
+          }
+        }
+      }
+    }
+    vertex_mismatches += match[i] < 0;
+  }
+  const auto key = [](std::array<int, 3> f) {
+    std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+    return f;
+  };
+  std::vector<std::array<int, 3>> b_faces;
+  for (int f = 0; f < b.faces.rows(); ++f) b_faces.push_back(key({b.faces(f, 0), b.faces(f, 1), b.faces(f, 2)}));
+  std::sort(b_faces.begin(), b_faces.end());
+  int face_mismatches = 0;
+  for (int f = 0; f < a.faces.rows(); ++f) {
+    const std::array<int, 3> mapped{match[a.faces(f, 0)], match[a.faces(f, 1)], match[a.faces(f, 2)]};
+    face_mismatches += std::min({mapped[0], mapped[1], mapped[2]}) < 0 ||
+                       !std::binary_search(b_faces.begin(), b_faces.end(), key(mapped));
+  }
+  return {vertex_mismatches, face_mismatches};
+}
+
+// A turned copy gives the turned result where the repair's steps are
+// rotation-equivariant: welding, hole filling (the exhaustive search over
+// the boundary's triangles, refinement and fairing) and the union by
+// corefinement depend on the geometry only, so the result is the turned
+// result up to rounding (the union's vertices all are; where the points of
+// a cut face are cocircular its triangulation may take other diagonals:
+// 344 of the robot's 16.9k faces). The alpha wrap is not: its Delaunay
+// triangulation starts from an axis-aligned box and carves along it, so a
+// turned wrap (the eyes before the head; the mannequin's rings of finger
+// segments) is another surface of the same body: same genus, volume within
+// 1%.
+TEST(MeshRepairTest, TurnedCopyGivesTheTurnedResult) {
+  for (const auto& [name, mesh] : RepairCases()) {
+    const MeshRepairResult result = RepairMeshForSkeleton(mesh.vertices, mesh.faces);
+    const MeshRepairResult turned =
+        RepairMeshForSkeleton(QuarterTurn(mesh.vertices), mesh.faces);
+    ASSERT_TRUE(result.failure.empty()) << name << ": " << result.failure;
+    ASSERT_TRUE(turned.failure.empty()) << name << ": " << turned.failure;
+    MeshRepairResult expected = result;
+    expected.vertices = QuarterTurn(result.vertices);
+    const double size = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+    const auto [vertices_off, faces_off] = Mismatches(turned, expected, 1e-9 * size);
+    std::cout << "  " << name << ": " << turned.vertices.rows() << " vertices turned, "
+              << result.vertices.rows() << " as given; " << vertices_off << " vertices and "
+              << faces_off << " faces not in the turned result\n";
+    EXPECT_EQ(turned.genus, result.genus) << name;
+    EXPECT_NEAR(turned.volume, result.volume, 0.01 * result.volume) << name;
+    EXPECT_EQ(turned.steps.size(), result.steps.size()) << name;
+    if (!result.wrapped && result.rings_wrapped == 0) {
+      EXPECT_EQ(turned.vertices.rows(), result.vertices.rows()) << name;
+      EXPECT_EQ(turned.faces.rows(), result.faces.rows()) << name;
+      EXPECT_EQ(vertices_off, 0) << name;
+      // The union's cut faces may be triangulated along other diagonals.
+      if (result.parts_merged == 0) {
+        EXPECT_EQ(faces_off, 0) << name;
+      } else {
+        EXPECT_LT(faces_off, 0.05 * result.faces.rows()) << name;
+      }
+    }
+  }
 }
 
 // The GDQuest mannequin (59 parts, 118 boundary edges): the repair passes

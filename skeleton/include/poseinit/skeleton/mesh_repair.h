@@ -1,9 +1,10 @@
 // Copyright poseinit authors. Repair of meshes that fail the skeleton's
 // preconditions (open, in several parts, non-manifold) that keeps the body's
 // topology: exact clean-up first (weld, duplicates, non-manifold splits, hole
-// filling, enclosed parts, orientation), then, only where closed parts still
-// touch or overlap, one alpha wrap of those parts. CGAL stays inside
-// src/mesh_repair.cc; this header speaks Eigen.
+// filling, enclosed parts, orientation), then parts that overlap are united
+// (small alpha wraps only where a union would make a handle), and only parts
+// that come close without overlapping are merged by one alpha wrap of the
+// whole. CGAL stays inside src/mesh_repair.cc; this header speaks Eigen.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,8 +28,10 @@ struct MeshRepairOptions {
   /// stitched borders); >= 0.
   double weld_tolerance = 1e-6;
   /// Fill every hole (boundary loop) by triangulation, refinement and
-  /// fairing (CGAL's triangulate_refine_and_fair_hole); otherwise open parts
-  /// stay open and the repair fails unless they are wrapped.
+  /// fairing (CGAL's triangulate_refine_and_fair_hole, with the exhaustive
+  /// search for holes of up to 200 edges, a fan from the centroid beyond);
+  /// otherwise open parts stay open and the repair fails unless they are
+  /// wrapped.
   bool fill_holes = true;
   /// Drop closed parts that lie wholly inside another part (separate eyes,
   /// teeth, a body under clothes).
@@ -37,15 +40,18 @@ struct MeshRepairOptions {
   /// merged by an alpha wrap; parts of other groups are dropped (counted in
   /// the lost area). > 0.
   double touch_distance = 0.005;
-  /// Merge a group of closed parts by their union (corefinement) when that
-  /// gives one closed manifold part (parts that overlap); otherwise, and for
-  /// parts that only come close, by the alpha wrap.
+  /// Merge a group of closed parts by their union (corefinement) when they
+  /// overlap in one chain and that gives one closed manifold part with no
+  /// handle its parts lack; otherwise, and for parts that only come close,
+  /// by the alpha wrap of the whole group.
   bool union_closed_parts = true;
-  /// Alpha of the wrap: the radius of the ball that may not pass between
-  /// parts (gaps narrower than about twice this close), > 0. The wrap's
-  /// cost grows as alpha^-2: on the 59-part GDQuest mannequin (diagonal
-  /// 2.1 m) 0.006 takes about 5-6 s and gives 10-12k vertices, 0.01 about
-  /// 2-3 s and 4-5k vertices but its skeleton misses the feet.
+  /// Alpha of the wraps: the radius of the ball that may not pass between
+  /// parts (gaps narrower than about twice this close), > 0. A wrap's cost
+  /// grows as its area over alpha^2: the wrap of all 59 parts of the GDQuest
+  /// mannequin (diagonal 2.1 m) at 0.006 takes 3-4 s and gives 10-11k
+  /// vertices (0.01: 2-3 s, 4-5k vertices, and its skeleton misses the
+  /// feet); the wraps of a few finger segments that the union would join
+  /// in a ring take 30-80 ms each.
   double wrap_alpha = 0.006;
   /// Offset of the wrap from the input surface, > 0 and below wrap_alpha.
   double wrap_offset = 0.0004;
@@ -90,8 +96,14 @@ struct MeshRepairResult {
   int nonmanifold_vertices_split = 0;
   int holes_filled = 0;
   int parts_enclosed_dropped = 0;
-  /// Parts merged by the wrap (0 without a wrap).
+  /// Parts merged (by the union or the wrap; 0 when one part was kept).
   int parts_merged = 0;
+  /// Unions of two pieces that made a handle neither had (parts that
+  /// overlap in a ring), replaced by the alpha wrap of the two pieces.
+  int rings_wrapped = 0;
+  /// Shells of cavities (voids enclosed between overlapping parts) that the
+  /// union left and the repair dropped (the voids filled).
+  int cavities_filled = 0;
   /// Parts dropped for lying apart from the kept group, or being flat.
   int parts_dropped = 0;
   /// True when the result comes from the alpha wrap (a remeshed surface).
@@ -108,11 +120,22 @@ struct MeshRepairResult {
 /// when several parts remain keeps the group of largest area of parts that
 /// touch (within options.touch_distance) and drops the rest. A group whose
 /// parts overlap in one chain is merged by its exact union (corefinement;
-/// open or self-intersecting parts are first wrapped alone), kept when it
-/// is one closed part with no more handles than its parts had; otherwise
-/// the group is merged by one alpha wrap (a remeshed surface). A mesh
-/// that already passes CheckSkeletonPreconditions is returned unchanged.
-/// Then measures the lost area. The same input gives the same output bytes.
+/// open or self-intersecting parts are first wrapped alone), two pieces at
+/// a time along the overlaps, the pair of fewest faces first; the shells of
+/// cavities between parts are dropped, and a union that makes a handle
+/// neither piece had is replaced by the alpha wrap of the two pieces. The
+/// union is kept when it is one closed part; otherwise the group is merged
+/// by one alpha wrap of all its parts (a remeshed surface). A mesh that
+/// already passes CheckSkeletonPreconditions is returned unchanged. Then
+/// measures the lost area. The same input gives the same output bytes,
+/// whatever ran before in the process or runs on other threads (no step
+/// depends on memory addresses: every intermediate mesh is put in a
+/// canonical order). Turned, the input gives the turned result up to
+/// rounding where no wrap was needed (hole filling, union; the union may
+/// triangulate a cut face along other diagonals where its points are
+/// cocircular); the alpha wrap is not rotation-equivariant (it carves a
+/// Delaunay triangulation from an axis-aligned box), so a wrapped result
+/// turned is another surface of the same solid.
 /// Throws std::invalid_argument ("mesh repair: ...") for an empty mesh,
 /// a non-finite coordinate, a face index out of range, or options that fail
 /// Check; a mesh that cannot be repaired gives `failure`.
