@@ -681,7 +681,7 @@ std::vector<std::vector<char>> ReshapeHeap(int pattern) {
 // corefinement and the alpha wrap write their output in address order.
 // Before the repair avoided the one and put every intermediate mesh in a
 // canonical order, the mannequin's rest pose filled a hole with 191 or 192
-// vertices, and its repair (turned: evaluate's yaw180) changed with it: 4
+// vertices, and its repair (turned: evaluate's yaw180) changed with it: 5
 // of these 8 heap layouts gave another mesh. Here each case is repaired
 // again with the heap laid out in each of them (ReshapeHeap).
 TEST(MeshRepairTest, SameBytesWhateverTheHeap) {
