@@ -177,8 +177,10 @@ int RunSkeleton(int argc, char** argv) {
   if (!prepared_path.empty()) WriteMesh(prepared_path, skeleton_mesh);
 
   start = std::chrono::steady_clock::now();
-  const CurveSkeleton skeleton =
-      ComputeCurveSkeleton(skeleton_mesh.vertices, skeleton_mesh.faces, options);
+  // In the shape's frame, turned back, as label-mesh does (LabelFromMesh).
+  CurveSkeleton skeleton = ComputeCurveSkeleton(prepared.canonical_mesh.vertices,
+                                                prepared.canonical_mesh.faces, options);
+  FromShapeFrame(prepared.frame, &skeleton.positions);
   info.skeleton_seconds = SecondsSince(start);
 
   start = std::chrono::steady_clock::now();

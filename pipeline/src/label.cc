@@ -185,13 +185,21 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   const std::string& source = result->source;
   result->skeleton_mesh = mesh;
 
-  // Skeleton.
+  // Skeleton. A prepared mesh flows in its shape's frame and the skeleton
+  // is turned back: CGAL's flow sizes its edges from the axis-aligned box
+  // and rounds differently when turned (the same Greenman gave 102 to 120
+  // skeleton vertices in four orientations, 119 in all four in the frame).
   auto start = Clock::now();
+  const PreparedMesh* prepared = result->preparation ? &*result->preparation : nullptr;
+  const bool in_frame = prepared && &prepared->mesh == &mesh &&
+                        prepared->canonical_mesh.NumVertices() == mesh.NumVertices() &&
+                        prepared->canonical_mesh.NumFaces() == mesh.NumFaces();
+  const TriangleMesh& flow_mesh = in_frame ? prepared->canonical_mesh : mesh;
   const std::string cache_path =
       options.skeleton_cache.empty()
           ? ""
           : (std::filesystem::path(options.skeleton_cache) /
-             SkeletonCacheName(mesh.vertices, mesh.faces, options.skeleton))
+             SkeletonCacheName(flow_mesh.vertices, flow_mesh.faces, options.skeleton))
                 .string();
   bool cached = false;
   if (!cache_path.empty()) {
@@ -203,12 +211,14 @@ void LabelFromMesh(const TriangleMesh& mesh, const LabelOptions& options,
   }
   if (!cached) {
     try {
-      result->skeleton = ComputeCurveSkeleton(mesh.vertices, mesh.faces, options.skeleton);
+      result->skeleton =
+          ComputeCurveSkeleton(flow_mesh.vertices, flow_mesh.faces, options.skeleton);
     } catch (const std::invalid_argument& error) {
       throw std::invalid_argument(source + ": " + error.what());
     }
     if (!cache_path.empty()) WriteCachedSkeleton(cache_path, result->skeleton);
   }
+  if (in_frame) FromShapeFrame(prepared->frame, &result->skeleton.positions);
   result->timings_ms.push_back({"skeleton", MillisecondsSince(start)});
 
   // Trees, once whatever the up: the stages after them run once per up.
@@ -756,18 +766,19 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
     }
     // Then the ankles, when they say it: each foot's corner between shin
     // and foot opens forward (AnkleBend), however the leg is pitched, and
-    // needs no floor. Where both feet's corners agree (or there is one),
-    // together bend at least 0.004 x height^2, and knees bent by 0.02 x
-    // height or more do not point the other way, they give the facing;
-    // the rules above are the fallback (a leg without a foot, legs not
-    // found, and toes lost to noise: a foot's leaf at its heel turns the
-    // corner backwards, against the knees). They fix what the floor-based
-    // rules cannot: the splits (feet pointing away from each other, the
-    // hips' line front to back) and a subject leaning or lying.
+    // needs no floor. Where both feet's corners agree (or there is one)
+    // and together bend at least 0.004 x height^2, they give the facing,
+    // unless the knees' rule found toes lost (short soles pointing away
+    // from bent knees: a foot's leaf at its heel turns its corner
+    // backwards too). The rules above are the fallback (a leg without a
+    // foot, legs not found, toes lost). The ankles fix what the
+    // floor-based rules cannot: the splits (feet pointing away from each
+    // other, the hips' line front to back) and a subject leaning or lying.
+    // Not the knees against them otherwise: a straight leg's skeleton bows
+    // back at the calf (0.02 x height and more).
     bool by_ankles = false;
     {
       constexpr double kMinAnkleBend = 0.004;  // x height^2, both feet together
-      constexpr double kBentKnees = 0.02;      // x height, as FacingFromFeetAndKnees
       const PartLabel* torso = find("torso");
       const PartLabel* base = crotch_label && crotch_label->found ? crotch_label
                               : torso && torso->found            ? torso
@@ -783,8 +794,7 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
       }
       const bool agree = bends.size() < 2 || bends[0].dot(bends[1]) > 0;
       const Eigen::Vector3d facing = sum.cross(subject.up.normalized()).normalized();
-      const bool knees_against = knees.norm() >= kBentKnees * subject.height && knees.dot(facing) < 0;
-      if (agree && !knees_against &&
+      if (agree && !knees_over_feet &&
           sum.norm() >= kMinAnkleBend * subject.height * subject.height) {
         estimate.facing = facing;
         estimate.found = true;

@@ -393,6 +393,21 @@ Json LabelsJsonObject(const LabelResult& result) {
                                   {"output_genus", prep.output_genus},
                                   {"output_parts", prep.output_parts},
                                   {"unreferenced_vertices_removed", prep.num_unreferenced_removed}};
+    {
+      // The frame the mesh was resized in (its surface's centroid and
+      // principal axes): where a turned mesh gets the same preparation.
+      const ShapeFrame& frame = prep.frame;
+      Json axes = Json::array();
+      for (int c = 0; c < 3; ++c) {
+        axes.push_back({frame.rotation(0, c), frame.rotation(1, c), frame.rotation(2, c)});
+      }
+      source["mesh_preparation"]["shape_frame"] = {
+          {"centre", {frame.centre.x(), frame.centre.y(), frame.centre.z()}},
+          {"axes", axes},
+          {"spread", {frame.spread.x(), frame.spread.y(), frame.spread.z()}},
+          {"sign_rules", frame.sign_rule},
+          {"tie_broken", frame.tie_broken}};
+    }
     if (prep.repaired && !prep.repair_summary.empty()) {
       source["mesh_preparation"]["repair"] = {{"summary", prep.repair_summary},
                                               {"steps", prep.repair_steps},

@@ -549,6 +549,10 @@ TriangleMesh FromShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame) {
   return result;
 }
 
+void FromShapeFrame(const ShapeFrame& frame, std::vector<Eigen::Vector3d>* points) {
+  for (Eigen::Vector3d& p : *points) p = frame.rotation * p + frame.centre;
+}
+
 bool MeshPrepOptions::Check(std::string* why) const {
   if (target_vertices != 0 && target_vertices < 100) {
     if (why) {

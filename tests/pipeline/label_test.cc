@@ -152,7 +152,8 @@ void ExpectTwoOfThree(const std::string& what, const GroundTruth& truth,
       ++successes;
     } else {
       ++failures;
-      failed += Describe(score) + "facing agreement " +
+      failed += Describe(score) + "facing " + std::to_string(result.subject.facing.dot(true_facing)) +
+                " along the truth's (" + result.subject.facing_source + "), agreement " +
                 std::to_string(result.confidence.facing_agreement) +
                 (result.contact_leaves.empty() ? "" : ", feet at ground contacts") + "\n";
     }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "poseinit/pipeline/label.h"
 #include "poseinit/pipeline/skeleton_io.h"
@@ -126,16 +127,25 @@ TEST(SkeletonCacheTest, LabellingReadsBackTheSameSkeleton) {
   LabelOptions options;
   options.skeleton_cache = TestDir("label").string();
   const LabelResult first = LabelMesh(human.mesh, "walking", options);
+  // The cache holds the skeleton of the mesh that flowed: the prepared
+  // mesh in its shape's frame; the result has it turned back.
+  ASSERT_TRUE(first.preparation.has_value());
+  const PreparedMesh& prepared = *first.preparation;
+  const auto turned_out = [&prepared](CurveSkeleton skeleton) {
+    FromShapeFrame(prepared.frame, &skeleton.positions);
+    return skeleton.positions;
+  };
   const std::string file =
       (std::filesystem::path(options.skeleton_cache) /
-       SkeletonCacheName(first.skeleton_mesh.vertices, first.skeleton_mesh.faces,
+       SkeletonCacheName(prepared.canonical_mesh.vertices, prepared.canonical_mesh.faces,
                          options.skeleton))
           .string();
   CurveSkeleton kept;
   ASSERT_TRUE(ReadCachedSkeleton(file, &kept));
   ASSERT_EQ(kept.positions.size(), first.skeleton.positions.size());
+  const std::vector<Eigen::Vector3d> kept_out = turned_out(kept);
   for (size_t i = 0; i < kept.positions.size(); ++i) {
-    EXPECT_EQ(kept.positions[i], first.skeleton.positions[i]);
+    EXPECT_EQ(kept_out[i], first.skeleton.positions[i]);
   }
   // Plant a marked skeleton (moved 1 mm along x): the next run must use
   // it, not compute its own.
@@ -144,8 +154,9 @@ TEST(SkeletonCacheTest, LabellingReadsBackTheSameSkeleton) {
   WriteCachedSkeleton(file, planted);
   const LabelResult second = LabelMesh(human.mesh, "walking", options);
   ASSERT_EQ(second.skeleton.positions.size(), planted.positions.size());
+  const std::vector<Eigen::Vector3d> planted_out = turned_out(planted);
   for (size_t i = 0; i < planted.positions.size(); ++i) {
-    EXPECT_EQ(second.skeleton.positions[i], planted.positions[i]);
+    EXPECT_EQ(second.skeleton.positions[i], planted_out[i]);
   }
   const LabelResult third = LabelMesh(human.mesh, "walking", options);
   ASSERT_EQ(third.labels.size(), second.labels.size());

@@ -144,6 +144,11 @@ TriangleMesh ToShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame);
 /// Vertices out of the frame: p = rotation q + centre.
 TriangleMesh FromShapeFrame(const TriangleMesh& mesh, const ShapeFrame& frame);
 
+/// Points out of the frame, in place: p = rotation q + centre (a skeleton
+/// computed on PreparedMesh::canonical_mesh, back in the mesh's
+/// coordinates).
+void FromShapeFrame(const ShapeFrame& frame, std::vector<Eigen::Vector3d>* points);
+
 /// Options of PrepareMeshForSkeleton.
 struct MeshPrepOptions {
   /// Repair meshes that fail the skeleton's preconditions
