@@ -6,14 +6,17 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 #include <utility>
 
@@ -964,10 +967,10 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
   std::vector<SubjectInfo::UpFit> fits;
   std::string first_error;
   std::map<std::string, double> stage_ms;
-  // The stages after the skeleton under `up`; false (the error kept) when
-  // they throw.
-  const auto label_under = [&](const Eigen::Vector3d& up, LabelResult* trial,
-                               SubjectInfo::UpFit* fit) {
+  // The stages after the skeleton under `up`, into `trial`; the error's
+  // text when they throw std::invalid_argument. Touches nothing shared, so
+  // that candidates can run on several threads.
+  const auto run_under = [&](const Eigen::Vector3d& up, LabelResult* trial) -> std::string {
     *trial = start;
     trial->subject.up = up;
     trial->subject.height = given_height;
@@ -975,18 +978,31 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
     try {
       LabelFromSkeleton(mesh, options, trees, trial);
     } catch (const std::invalid_argument& error) {
-      if (first_error.empty()) first_error = error.what();
+      return error.what();
+    }
+    return "";
+  };
+  // A trial's fit and stage times recorded, in the candidates' order; false
+  // (the first error kept) when it threw.
+  const auto record = [&](const Eigen::Vector3d& up, const std::string& error,
+                          const LabelResult& trial, SubjectInfo::UpFit* fit) {
+    if (!error.empty()) {
+      if (first_error.empty()) first_error = error;
       return false;
     }
-    for (size_t i = start.timings_ms.size(); i < trial->timings_ms.size(); ++i) {
-      stage_ms[trial->timings_ms[i].first] += trial->timings_ms[i].second;
+    for (size_t i = start.timings_ms.size(); i < trial.timings_ms.size(); ++i) {
+      stage_ms[trial.timings_ms[i].first] += trial.timings_ms[i].second;
     }
     fit->up = up;
-    fit->relative_cost = trial->confidence.relative_cost;
-    fit->poor_fit = trial->confidence.poor_fit;
-    fit->ground_contacts = !trial->contact_leaves.empty();
+    fit->relative_cost = trial.confidence.relative_cost;
+    fit->poor_fit = trial.confidence.poor_fit;
+    fit->ground_contacts = !trial.contact_leaves.empty();
     fits.push_back(*fit);
     return true;
+  };
+  const auto label_under = [&](const Eigen::Vector3d& up, LabelResult* trial,
+                               SubjectInfo::UpFit* fit) {
+    return record(up, run_under(up, trial), *trial, fit);
   };
   // The order of fits (kSameUpDegrees' comment in label.h): less is better.
   const auto kind = [](const SubjectInfo::UpFit& f) {
@@ -1004,18 +1020,64 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
     const double margin = a_first ? -kFirstUpMargin : b_first ? kFirstUpMargin : 0.0;
     return a.relative_cost + margin < b.relative_cost;
   };
+  // Every candidate's trial, on up to options.num_threads threads (0: one
+  // per core); then chosen in the candidates' order, so that the answer is
+  // the same whatever the thread count.
+  const std::vector<Eigen::Vector3d> candidates = UpCandidates(mesh, start.subject.up);
+  const int num_candidates = static_cast<int>(candidates.size());
+  std::vector<LabelResult> trials(num_candidates);
+  std::vector<std::string> errors(num_candidates);
+  std::vector<std::exception_ptr> fatal(num_candidates);
+  {
+    const auto wall = Clock::now();
+    std::atomic<int> next(0);
+    const auto work = [&]() {
+      for (int i = next.fetch_add(1); i < num_candidates; i = next.fetch_add(1)) {
+        try {
+          errors[i] = run_under(candidates[i], &trials[i]);
+        } catch (...) {
+          fatal[i] = std::current_exception();
+        }
+      }
+    };
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const int threads = std::min(num_candidates, options.num_threads > 0
+                                                     ? options.num_threads
+                                                     : static_cast<int>(cores));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& thread : pool) thread.join();
+    for (const std::exception_ptr& error : fatal) {
+      if (error) std::rethrow_exception(error);
+    }
+    // On several threads the trials' stage times overlap: they are scaled
+    // to share the wall time of the whole phase.
+    double summed = 0.0;
+    for (int i = 0; i < num_candidates; ++i) {
+      if (!errors[i].empty()) continue;
+      for (size_t k = start.timings_ms.size(); k < trials[i].timings_ms.size(); ++k) {
+        summed += trials[i].timings_ms[k].second;
+      }
+    }
+    const double elapsed = MillisecondsSince(wall);
+    if (threads > 1 && summed > elapsed) {
+      for (LabelResult& trial : trials) {
+        for (size_t k = start.timings_ms.size(); k < trial.timings_ms.size(); ++k) {
+          trial.timings_ms[k].second *= elapsed / summed;
+        }
+      }
+    }
+  }
   std::optional<LabelResult> best;
   SubjectInfo::UpFit best_fit;
   bool best_first = false;
-  bool first = true;
-  for (const Eigen::Vector3d& up : UpCandidates(mesh, start.subject.up)) {
-    LabelResult trial;
+  for (int i = 0; i < num_candidates; ++i) {
     SubjectInfo::UpFit fit;
-    const bool is_first = first;
-    first = false;
-    if (!label_under(up, &trial, &fit)) continue;
+    const bool is_first = i == 0;
+    if (!record(candidates[i], errors[i], trials[i], &fit)) continue;
     if (!best || better(fit, is_first, best_fit, best_first)) {
-      best = std::move(trial);
+      best = std::move(trials[i]);
       best_fit = fit;
       best_first = is_first;
     }

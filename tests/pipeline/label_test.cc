@@ -236,6 +236,34 @@ TEST_P(TurnedSubjectTest, UpIsEstimatedAndTheLabelsAreRight) {
   EXPECT_TRUE(score.success && score.side_correct) << Describe(score);
 }
 
+TEST(LabelTest, EstimatedUpIsTheSameOnOneThreadOrSeveral) {
+  // The candidate ups run on several threads; the fits are chosen in the
+  // candidates' order, so the answer is the same bytes.
+  SyntheticHuman human = MakeSyntheticHuman(NamedPose("walking"), BodyShape());
+  TriangleMesh mesh = human.mesh;
+  mesh.vertices = (mesh.vertices * Turns()[0].rotation.transpose()).eval();  // Z-up
+  LabelOptions one;
+  one.num_threads = 1;
+  LabelOptions several;
+  several.num_threads = 3;
+  const LabelResult a = LabelMesh(mesh, "walking zup", one);
+  const LabelResult b = LabelMesh(mesh, "walking zup", several);
+  EXPECT_EQ(a.subject.up, b.subject.up);
+  EXPECT_EQ(a.subject.facing, b.subject.facing);
+  ASSERT_EQ(a.subject.up_fits.size(), b.subject.up_fits.size());
+  for (size_t i = 0; i < a.subject.up_fits.size(); ++i) {
+    EXPECT_EQ(a.subject.up_fits[i].up, b.subject.up_fits[i].up);
+    EXPECT_EQ(a.subject.up_fits[i].relative_cost, b.subject.up_fits[i].relative_cost);
+  }
+  EXPECT_EQ(a.subject.up_runner_up_relative_cost, b.subject.up_runner_up_relative_cost);
+  ASSERT_EQ(a.labels.size(), b.labels.size());
+  for (size_t i = 0; i < a.labels.size(); ++i) {
+    EXPECT_EQ(a.labels[i].found, b.labels[i].found) << a.labels[i].name;
+    EXPECT_EQ(a.labels[i].position, b.labels[i].position) << a.labels[i].name;
+  }
+  EXPECT_EQ(a.confidence.cost, b.confidence.cost);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Turns, TurnedSubjectTest,
     ::testing::Combine(::testing::Values("apose", "walking", "tpose"), ::testing::Range(0, 5)),

@@ -76,7 +76,8 @@ struct LabelOptions {
   /// The skeleton and its trees.
   SkeletonOptions skeleton;
   SkeletonTreeOptions tree;
-  /// Threads for the hull (0: one per core).
+  /// Threads for the hull and for the candidate ups of an estimated up
+  /// (0: one per core); the answer is the same whatever the count.
   int num_threads = 0;
   /// A folder of curve skeletons kept by SkeletonCacheName (the mesh's and
   /// the skeleton options' hash): a skeleton found there is read instead of
