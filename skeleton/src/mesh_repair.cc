@@ -302,10 +302,18 @@ std::pair<double, double> AreaAndVolume(const SkeletonMeshVertices& vertices,
   return {area, volume};
 }
 
+// Closed, one component: V - E + F = 2 - 2g with E = 3F / 2.
+int GenusOfCounts(long long num_vertices, long long num_faces) {
+  return static_cast<int>((2 - (num_vertices - num_faces / 2)) / 2);
+}
+
 int GenusOf(const SkeletonMeshVertices& vertices, const SkeletonMeshFaces& faces) {
-  // Closed, one component: V - E + F = 2 - 2g with E = 3F / 2.
-  const long long euler = static_cast<long long>(vertices.rows()) - faces.rows() / 2;
-  return static_cast<int>((2 - euler) / 2);
+  return GenusOfCounts(vertices.rows(), faces.rows());
+}
+
+int GenusOf(const Mesh& mesh) {
+  return GenusOfCounts(static_cast<long long>(mesh.number_of_vertices()),
+                       static_cast<long long>(mesh.number_of_faces()));
 }
 
 // Representative of each vertex after welding those within `tolerance`
@@ -788,11 +796,8 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
     std::vector<Piece> pieces(parts.size());
     std::vector<int> piece_of(parts.size(), -1);
     for (int i : kept) {
-      SkeletonMeshVertices pv;
-      SkeletonMeshFaces pf;
-      ToEigen(parts[i].mesh, &pv, &pf);
       pieces[i].mesh = parts[i].mesh;
-      pieces[i].genus = GenusOf(pv, pf);
+      pieces[i].genus = GenusOf(parts[i].mesh);
       piece_of[i] = i;
     }
     int cavities = 0;        // shells of voids between parts, dropped
@@ -840,12 +845,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
         Mesh merged = CanonicalUnion(out, &cavities, &shells);
         const int genus_before = pieces[a].genus + pieces[b].genus;
         int genus = 0;
-        if (shells == 1) {
-          SkeletonMeshVertices mv;
-          SkeletonMeshFaces mf;
-          ToEigen(merged, &mv, &mf);
-          genus = GenusOf(mv, mf);
-        }
+        if (shells == 1) genus = GenusOf(merged);
         if (shells != 1 || genus > genus_before) {
           std::vector<Point> ring_points;
           std::vector<Polygon> ring_faces;
@@ -859,12 +859,7 @@ MeshRepairResult RepairMeshForSkeleton(const SkeletonMeshVertices& vertices,
             wrap = CanonicalUnion(wrap, &ignored, &wrap_shells);
           }
           int wrap_genus = 0;
-          if (wrap_shells == 1) {
-            SkeletonMeshVertices wv;
-            SkeletonMeshFaces wf;
-            ToEigen(wrap, &wv, &wf);
-            wrap_genus = GenusOf(wv, wf);
-          }
+          if (wrap_shells == 1) wrap_genus = GenusOf(wrap);
           if (wrap_shells == 1 && wrap_genus <= genus_before) {
             merged = std::move(wrap);
             genus = wrap_genus;
