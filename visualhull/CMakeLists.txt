@@ -7,6 +7,7 @@ add_library(poseinit_visualhull
   src/mesh_gltf.cc
   src/mesh_io.cc
   src/mesh_check.cc
+  src/parallel.cc
   src/noise.cc
   src/render.cc
   src/rig.cc

@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <limits>
@@ -16,7 +16,6 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
-#include <thread>
 #include <tuple>
 #include <utility>
 
@@ -24,6 +23,7 @@
 #include "poseinit/core/body_model.h"
 #include "poseinit/pipeline/skeleton_io.h"
 #include "poseinit/pipeline/subject.h"
+#include "poseinit/visualhull/parallel.h"
 
 namespace poseinit {
 namespace {
@@ -714,8 +714,8 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
     // noise.
     const PartLabel* crotch_label = find("crotch");
     bool knees_over_feet = false;
-    Eigen::Vector3d knees = Eigen::Vector3d::Zero();
     if (crotch_label && crotch_label->found) {
+      Eigen::Vector3d knees = Eigen::Vector3d::Zero();
       for (const int foot : feet) {
         knees += KneeBend(result->tree, data.IndexOf(crotch_label->data_vertex), foot, subject.up,
                           subject.height);
@@ -789,11 +789,13 @@ void LabelFromSkeleton(const TriangleMesh& mesh, const LabelOptions& options,
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       double total = 0.0;
       std::vector<Eigen::Vector3d> bends;
-      for (const int foot : base ? feet : std::vector<int>()) {
-        bends.push_back(AnkleBend(result->tree, foot, data.IndexOf(base->data_vertex), subject.up,
-                                  subject.height));
-        sum += bends.back();
-        total += bends.back().norm();
+      if (base) {
+        for (const int foot : feet) {
+          bends.push_back(AnkleBend(result->tree, foot, data.IndexOf(base->data_vertex),
+                                    subject.up, subject.height));
+          sum += bends.back();
+          total += bends.back().norm();
+        }
       }
       const bool agree = bends.size() < 2 || bends[0].dot(bends[1]) > 0;
       const Eigen::Vector3d facing = sum.cross(subject.up.normalized()).normalized();
@@ -1030,24 +1032,16 @@ void EstimateUpAndLabel(const TriangleMesh& mesh, const LabelOptions& options,
   std::vector<std::exception_ptr> fatal(num_candidates);
   {
     const auto wall = Clock::now();
-    std::atomic<int> next(0);
-    const auto work = [&]() {
-      for (int i = next.fetch_add(1); i < num_candidates; i = next.fetch_add(1)) {
+    const int threads = std::min(num_candidates, ResolveThreads(options.num_threads));
+    ParallelFor(num_candidates, threads, 1, [&](int64_t begin, int64_t end, int) {
+      for (int64_t i = begin; i < end; ++i) {
         try {
           errors[i] = run_under(candidates[i], &trials[i]);
         } catch (...) {
           fatal[i] = std::current_exception();
         }
       }
-    };
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const int threads = std::min(num_candidates, options.num_threads > 0
-                                                     ? options.num_threads
-                                                     : static_cast<int>(cores));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
-    for (std::thread& thread : pool) thread.join();
+    });
     for (const std::exception_ptr& error : fatal) {
       if (error) std::rethrow_exception(error);
     }

@@ -3,7 +3,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -15,13 +14,13 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "poseinit/core/disjoint_sets.h"
 #include "poseinit/visualhull/camera_io.h"
 #include "poseinit/visualhull/mesh_check.h"
+#include "poseinit/visualhull/parallel.h"
 #include "poseinit/visualhull/render.h"
 #include "poseinit/visualhull/silhouette_set.h"
 
@@ -32,39 +31,6 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-int ResolveThreads(int requested) {
-  if (requested > 0) return requested;
-  const unsigned cores = std::thread::hardware_concurrency();
-  return cores > 0 ? static_cast<int>(cores) : 1;
-}
-
-// Calls fn(begin, end, thread) on chunks of [0, n) of `grain` items, handed
-// out to `num_threads` threads (the caller's among them) as they finish.
-void ParallelFor(int64_t n, int num_threads, int64_t grain,
-                 const std::function<void(int64_t, int64_t, int)>& fn) {
-  if (n <= 0) return;
-  grain = std::max<int64_t>(1, grain);
-  const int64_t chunks = (n + grain - 1) / grain;
-  const int threads = static_cast<int>(std::min<int64_t>(num_threads, chunks));
-  if (threads <= 1) {
-    fn(0, n, 0);
-    return;
-  }
-  std::atomic<int64_t> next(0);
-  auto work = [&](int thread) {
-    for (;;) {
-      const int64_t chunk = next.fetch_add(1);
-      if (chunk >= chunks) return;
-      fn(chunk * grain, std::min(n, (chunk + 1) * grain), thread);
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& thread : pool) thread.join();
 }
 
 std::string SizeText(int width, int height) {
